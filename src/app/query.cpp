@@ -75,25 +75,31 @@ Expected<FeatureMatrix> features_of(const Clip& clip, const JointMapping* mappin
 
 }  // namespace
 
-Expected<FeatureMatrix> take_features(const std::filesystem::path& take_path,
-                                      std::shared_ptr<const Skeleton> skeleton, double fps,
-                                      const JointMapping* mapping) {
+Expected<FeatureMatrix> take_features(const Take& take, std::shared_ptr<const Skeleton> skeleton,
+                                      double fps, const JointMapping* mapping) {
   if (!skeleton) {
     return make_error(ErrorKind::usage,
                       "the index has no human skeleton to retarget the puppet to; import clips first");
   }
-  auto take = read_take(take_path);
-  if (!take) return take.take_error();
-  const double length_s = take->times_s.back() - take->times_s.front();
+  const double length_s = take.times_s.back() - take.times_s.front();
   if (length_s < kMinQuerySeconds) {
     return Error{ErrorKind::usage,
                  fmt::format("the take lasts {:.3f} s; perform the motion for at least {} s",
                              length_s, kMinQuerySeconds),
-                 take_path.string(), 0, 0};
+                 take.source, 0, 0};
   }
-  auto clip = retarget(*take, std::move(skeleton), fps, mapping);
+  auto clip = retarget(take, std::move(skeleton), fps, mapping);
   if (!clip) return clip.take_error();
   return features_of(*clip, mapping);
+}
+
+Expected<FeatureMatrix> take_features(const std::filesystem::path& take_path,
+                                      std::shared_ptr<const Skeleton> skeleton, double fps,
+                                      const JointMapping* mapping) {
+  if (!skeleton) return take_features(Take{}, nullptr, fps, mapping);
+  auto take = read_take(take_path);
+  if (!take) return take.take_error();
+  return take_features(*take, std::move(skeleton), fps, mapping);
 }
 
 Expected<FeatureMatrix> example_features(const std::filesystem::path& path,

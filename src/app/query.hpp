@@ -13,6 +13,7 @@
 #include "features/feature_joints.hpp"
 #include "index/index.hpp"
 #include "io/read_options.hpp"
+#include "puppet/take_file.hpp"
 #include "retrieval/model.hpp"
 #include "retrieval/rank.hpp"
 #include "retrieval/settings.hpp"
@@ -52,6 +53,9 @@ Expected<std::shared_ptr<const Skeleton>> skeleton_from_json(const std::string& 
 Expected<FeatureMatrix> take_features(const std::filesystem::path& take,
                                       std::shared_ptr<const Skeleton> skeleton, double fps,
                                       const JointMapping* mapping = nullptr);
+// The same from a take in memory (at least kMinQuerySeconds long).
+Expected<FeatureMatrix> take_features(const Take& take, std::shared_ptr<const Skeleton> skeleton,
+                                      double fps, const JointMapping* mapping = nullptr);
 Expected<FeatureMatrix> example_features(const std::filesystem::path& clip,
                                          std::optional<std::pair<int, int>> range, double fps,
                                          const ReadOptions& read = {},

@@ -1,0 +1,117 @@
+// `puppetsearch eval`: retrieval accuracy of every method with the simulated
+// puppeteer (eval/evaluation.hpp), printed as markdown (or JSON) and optionally saved
+// with an SVG plot of the rank distributions.
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "core/file.hpp"
+#include "eval/evaluation.hpp"
+
+namespace ps::cli {
+
+namespace {
+
+struct EvalArgs {
+  std::string db;
+  std::string out;
+  std::string methods;
+  bool json = false;
+  bool no_auto_limbs = false;
+  EvalSettings settings;
+  InputOptions input;
+};
+
+Expected<std::vector<EvalConfig>> parse_methods(const std::string& text, bool auto_limbs,
+                                                const RetrievalSettings& retrieval) {
+  std::vector<EvalConfig> all = default_eval_configs(retrieval);
+  std::vector<EvalConfig> chosen;
+  for (auto& config : all) {
+    if (config.auto_limbs && !auto_limbs) continue;
+    chosen.push_back(config);
+  }
+  if (text.empty()) return chosen;
+  std::vector<EvalConfig> filtered;
+  std::size_t begin = 0;
+  while (begin <= text.size()) {
+    const std::size_t end = std::min(text.find(',', begin), text.size());
+    const std::string name = text.substr(begin, end - begin);
+    auto metric = make_metric(name, retrieval);
+    if (!metric) return metric.take_error();
+    for (const auto& config : chosen) {
+      if (config.method == name) filtered.push_back(config);
+    }
+    begin = end + 1;
+  }
+  return filtered;
+}
+
+}  // namespace
+
+Run add_eval_command(CLI::App& app) {
+  auto args = std::make_shared<EvalArgs>();
+  auto* command = app.add_subcommand(
+      "eval",
+      "Measure retrieval accuracy: a simulated puppeteer performs behaviours of the index and "
+      "every method ranks the takes (mean rank, top 1/5/10, time per query)");
+  command->add_option("--db", args->db, "index file")->required();
+  command->add_option("--targets", args->settings.targets,
+                      "how many behaviours to perform (a seeded sample; 0 = every one)")
+      ->capture_default_str()->check(CLI::Range(0, 1000000));
+  command->add_option("--seed", args->settings.seed, "seed of the sample and of every performance")
+      ->capture_default_str();
+  command->add_option("--methods", args->methods, "comma-separated methods (default: every available one)");
+  command->add_flag("--no-auto-limbs", args->no_auto_limbs, "skip the --limbs auto variants");
+  command->add_option("--partial", args->settings.puppeteer.partial_probability,
+                      "probability that the puppeteer performs only one or two limbs")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  command->add_option("-o,--out", args->out, "folder to write eval.md, eval.svg and eval.json into");
+  command->add_flag("--json", args->json, "print JSON instead of markdown");
+  add_input_options(*command, args->input);
+
+  return [args] {
+    JointMapping mapping;
+    auto mapped = args->input.load_mapping(mapping);
+    if (!mapped) return report(mapped.error());
+    EvalSettings& settings = args->settings;
+    settings.mapping = *mapped;
+    settings.read = args->input.read_options();
+    auto configs = parse_methods(args->methods, !args->no_auto_limbs, settings.retrieval);
+    if (!configs) return report(configs.error());
+    settings.configs = std::move(*configs);
+    auto index = Index::open(args->db, false);
+    if (!index) return report(index.error());
+    auto loaded = load_index(*index, settings.retrieval);
+    if (!loaded) return report(loaded.error());
+    const bool terminal = ::isatty(STDERR_FILENO) != 0;
+    auto progress = [terminal](int done, int total) {
+      if (terminal) {
+        std::fprintf(stderr, "\reval: %d of %d targets performed and ranked", done, total);
+        if (done == total) std::fprintf(stderr, "\n");
+      } else if (done == total || done % 50 == 0) {
+        std::fprintf(stderr, "eval: %d of %d targets\n", done, total);
+      }
+    };
+    auto result = evaluate(*loaded, settings, progress);
+    if (!result) return report(result.error());
+    result->db = std::filesystem::path(args->db).filename().string();
+    const std::string markdown = eval_markdown(*result);
+    const std::string json = eval_json(*result);
+    if (!args->out.empty()) {
+      const std::filesystem::path out = args->out;
+      std::error_code ec;
+      std::filesystem::create_directories(out, ec);
+      if (ec) return report(Error{ErrorKind::io, "cannot create the folder: " + ec.message(), out.string(), 0, 0});
+      for (const auto& [name, text] : {std::pair{"eval.md", markdown}, std::pair{"eval.svg", eval_svg(*result)},
+                                       std::pair{"eval.json", json}}) {
+        if (auto written = write_file_atomic(out / name, text); !written) return report(written.error());
+      }
+    }
+    std::fputs(args->json ? json.c_str() : markdown.c_str(), stdout);
+    return 0;
+  };
+}
+
+}  // namespace ps::cli

@@ -1,0 +1,1 @@
+puppetsearch_module(eval ps_app)

@@ -1,0 +1,77 @@
+// `eval`: retrieval accuracy with the simulated puppeteer (puppeteer.hpp), the
+// objective counterpart of the paper's Tables 1, 2 and 5. Every target behaviour is
+// performed once (the puppeteer reads only that behaviour's own motion file), the take
+// goes through the whole query path (retargeting onto the index's skeleton, features)
+// and is ranked by every configuration; a target's rank is the position of its first
+// hit. Hits: the target itself and, when a trial is in the index twice (the CMU trials
+// staged both as ASF/AMC and as BVH), the other copy's behaviours that cover at least
+// half of the same time span.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "app/query.hpp"
+#include "eval/puppeteer.hpp"
+
+namespace ps {
+
+struct EvalConfig {
+  std::string method;
+  bool jvh = false;
+  bool auto_limbs = false;  // --limbs auto
+  std::string label() const;  // "dspm-pca+jvh", "msm (auto limbs)"
+};
+
+// Every metric make_metric supports, with and without Jvh, with every limb weighing 1
+// and with --limbs auto.
+std::vector<EvalConfig> default_eval_configs(const RetrievalSettings& settings);
+
+struct EvalSettings {
+  std::vector<EvalConfig> configs;  // empty: default_eval_configs
+  int targets = 0;                  // 0: every behaviour; else a seeded sample of this many
+  std::uint64_t seed = 1;           // the sample and every performance
+  PuppeteerSettings puppeteer;
+  RetrievalSettings retrieval;      // as load_index used
+  ReadOptions read;                 // for reading the targets' motion files
+  const JointMapping* mapping = nullptr;
+};
+
+struct TargetOutcome {
+  int behaviour = 0;  // into LoadedIndex::behaviors
+  PuppetHold hold = PuppetHold::hand;
+  int moved_limbs = 0;      // 0: the whole body
+  std::vector<int> ranks;   // per config, 1-based
+};
+
+struct ConfigOutcome {
+  EvalConfig config;
+  double mean_rank = 0, median_rank = 0;
+  double top1 = 0, top5 = 0, top10 = 0;  // fractions of targets
+  double median_ms = 0;                  // rank() of the top 10, per query
+};
+
+struct EvalReport {
+  std::string db;
+  int behaviours = 0;
+  double database_s = 0;  // total duration of the behaviours
+  int twins = 0;          // targets with a second copy in the index
+  std::vector<ConfigOutcome> configs;
+  std::vector<TargetOutcome> targets;
+  std::vector<std::string> skipped;  // targets that could not be performed, and why
+  double median_features_ms = 0;     // take -> retargeted clip -> features, per query
+};
+
+// `progress(done, total)` after each target.
+Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& settings,
+                              const std::function<void(int, int)>& progress = {});
+
+// The report as a markdown document (tables beside the paper's figures) and as an SVG
+// plot of each configuration's cumulative rank distribution.
+std::string eval_markdown(const EvalReport& report);
+std::string eval_svg(const EvalReport& report);
+std::string eval_json(const EvalReport& report);
+
+}  // namespace ps
