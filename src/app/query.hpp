@@ -24,13 +24,16 @@ namespace ps {
 // The shortest query that is worth ranking.
 constexpr double kMinQuerySeconds = 0.25;
 
+// The defaults are the most accurate combination in `puppetsearch eval` with the
+// simulated puppeteer (docs/benchmarks.md): DTW with limbs weighted by how much each
+// moved, without Jvh, which lowered every method's accuracy there.
 struct QuerySettings {
-  std::string method = "dspm-pca";
-  bool jvh = true;
+  std::string method = "dtw";
+  bool jvh = false;
   int top = 10;
   // "" or "all": every limb weighs 1; "auto": by how much each moved; else a
   // comma-separated list of limbs (retrieval/weights.hpp).
-  std::string limbs;
+  std::string limbs = "auto";
   int threads = 1;
   RetrievalSettings retrieval;
 };

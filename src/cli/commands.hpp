@@ -46,5 +46,6 @@ Run add_behaviors_command(CLI::App& app);
 Run add_stats_command(CLI::App& app);
 Run add_query_command(CLI::App& app);
 Run add_eval_command(CLI::App& app);
+Run add_bench_command(CLI::App& app);
 
 }  // namespace ps::cli

@@ -116,6 +116,7 @@ int main(int argc, char** argv) {
   add(&ps::cli::add_stats_command);
   add(&ps::cli::add_query_command);
   add(&ps::cli::add_eval_command);
+  add(&ps::cli::add_bench_command);
 
   try {
     app.parse(argc, argv);

@@ -42,12 +42,13 @@ Run add_query_command(CLI::App& app) {
   for (const auto name : metric_names()) methods += (methods.empty() ? "" : ", ") + std::string(name);
   command->add_option("--method", s.method, "retrieval metric: " + methods)->capture_default_str();
   command->add_flag("--jvh,!--no-jvh", s.jvh,
-                    "combine the metric with the joint velocity histogram (eq. 9-11; default on)");
+                    "combine the metric with the joint velocity histogram (eq. 9-11; default off: it "
+                    "lowered accuracy in `puppetsearch eval`)");
   command->add_option("--top", s.top, "how many matches to show")->capture_default_str()
       ->check(CLI::Range(1, 100000));
   command->add_option("--limbs", s.limbs,
-                      "weight limbs: auto (by how much each moved), or a list such as "
-                      "left_arm,right_arm (others count 10%); default: all equally");
+                      "weight limbs: auto (by how much each moved; the default), all (equally), or a "
+                      "list such as left_arm,right_arm (others count 10%)")->capture_default_str();
   command->add_flag("--exact", s.retrieval.exact, "DSPM over every frame instead of K samples");
   command->add_option("--samples", s.retrieval.samples, "DSPM: frames K drawn from each side")
       ->capture_default_str()->check(CLI::Range(1, 100000));

@@ -56,6 +56,7 @@ TEST_F(QueryTest, EveryBehaviourQueriedByExampleRanksItselfFirst) {
       if (method.find("gplvm") != std::string_view::npos) continue;
       for (const bool jvh : {false, true}) {
         QuerySettings settings;
+        settings.limbs = "all";
         settings.method = std::string(method);
         settings.jvh = jvh;
         settings.top = 3;
@@ -88,6 +89,9 @@ TEST_F(QueryTest, ATakeMadeFromABehaviourFindsItUnderDspm) {
     const auto features = take_features(path, index.query_skeleton, index.feature_fps);
     ASSERT_TRUE(features) << features.error().describe();
     QuerySettings settings;
+    settings.method = "dspm-pca";
+    settings.jvh = true;
+    settings.limbs = "all";
     settings.top = 3;
     const auto hits = run_query(index, *features, settings);
     ASSERT_TRUE(hits);

@@ -1,0 +1,108 @@
+// `puppetsearch bench`: the median time per query of every method over an index
+// (grown to --behaviors with perturbed copies), beside the paper's Tables 3 and 4 and
+// the straightforward Eigen implementation timed in the same run.
+#include <unistd.h>
+
+#include <cstdio>
+#include <memory>
+
+#include "cli/commands.hpp"
+#include "eval/bench_run.hpp"
+#include "eval/puppeteer.hpp"
+#include "io/motion_file.hpp"
+
+namespace ps::cli {
+
+namespace {
+
+struct BenchArgs {
+  std::string db;
+  std::vector<std::string> takes;
+  bool json = false;
+  bool no_baseline = false;
+  BenchSettings settings;
+  InputOptions input;
+};
+
+// Takes performed by the simulated puppeteer from a spread of the index's
+// behaviours, written into `dir`.
+Expected<std::vector<std::filesystem::path>> make_takes(const LoadedIndex& index, const std::filesystem::path& dir,
+                                                        int count, std::uint64_t seed, const ReadOptions& read) {
+  std::vector<std::filesystem::path> takes;
+  const int size = static_cast<int>(index.behaviors.size());
+  for (int i = 0; i < count && i < size; ++i) {
+    const BehaviorEntry& b = index.behaviors[static_cast<std::size_t>(i * size / std::min(count, size))];
+    auto clip = read_motion(b.clip, read);
+    if (!clip) return clip.take_error();
+    auto part = slice(*clip, b.start_frame, b.end_frame);
+    if (!part) return part.take_error();
+    auto performed = perform(*part, PuppeteerSettings{}, behaviour_seed(seed, i));
+    if (!performed) return performed.take_error();
+    const auto path = dir / fmt::format("query{}.take.csv", i);
+    if (auto written = write_take(performed->take, path); !written) return written.take_error();
+    takes.push_back(path);
+  }
+  return takes;
+}
+
+}  // namespace
+
+Run add_bench_command(CLI::App& app) {
+  auto args = std::make_shared<BenchArgs>();
+  auto* command = app.add_subcommand(
+      "bench",
+      "Time the whole query path (take file to ranked top 10) for every method, with and without "
+      "Jvh, on 1 and 2 threads, beside a plain Eigen implementation and the paper's Tables 3 and 4");
+  command->add_option("--db", args->db, "index file")->required();
+  command->add_option("--behaviors", args->settings.behaviors,
+                      "grow the index with perturbed copies of its behaviours to this many (0 = as it is)")
+      ->capture_default_str()->check(CLI::Range(0, 10000000));
+  command->add_option("--take", args->takes,
+                      "take files to query with (default: 5 performed by the simulated puppeteer)");
+  command->add_option("--queries", args->settings.queries, "timed queries per row")
+      ->capture_default_str()->check(CLI::Range(1, 100000));
+  command->add_option("--threads", args->settings.threads, "thread counts to time")->capture_default_str();
+  command->add_flag("--no-baseline", args->no_baseline, "skip the plain Eigen implementation");
+  command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
+  command->add_flag("--json", args->json,
+                    "print a JSON array of {method, jvh, exact, threads, behaviors, median_ms, baseline_median_ms}");
+  add_input_options(*command, args->input);
+
+  return [args] {
+    args->settings.baseline = !args->no_baseline;
+    auto index = Index::open(args->db, false);
+    if (!index) return report(index.error());
+    auto loaded = load_index(*index, args->settings.retrieval);
+    if (!loaded) return report(loaded.error());
+    std::vector<std::filesystem::path> takes(args->takes.begin(), args->takes.end());
+    std::filesystem::path scratch;
+    if (takes.empty()) {
+      scratch = std::filesystem::temp_directory_path() / fmt::format("puppetsearch-bench-{}", ::getpid());
+      std::error_code ec;
+      std::filesystem::create_directories(scratch, ec);
+      if (ec) return report(Error{ErrorKind::io, "cannot create a scratch folder: " + ec.message(), scratch.string(), 0, 0});
+      auto made = make_takes(*loaded, scratch, 5, args->settings.seed, args->input.read_options());
+      if (!made) {
+        std::filesystem::remove_all(scratch, ec);
+        return report(made.error());
+      }
+      takes = std::move(*made);
+    }
+    const bool terminal = ::isatty(STDERR_FILENO) != 0;
+    auto progress = [terminal](int done, int total) {
+      std::fprintf(stderr, terminal ? "\rbench: %d of %d methods timed" : "bench: %d of %d methods timed\n", done, total);
+      if (terminal && done == total) std::fprintf(stderr, "\n");
+    };
+    auto result = run_bench(*loaded, takes, args->settings, progress);
+    if (!scratch.empty()) {
+      std::error_code ec;
+      std::filesystem::remove_all(scratch, ec);
+    }
+    if (!result) return report(result.error());
+    const std::string text = args->json ? bench_json(*result) : bench_table(*result);
+    std::fputs(text.c_str(), stdout);
+    return 0;
+  };
+}
+
+}  // namespace ps::cli

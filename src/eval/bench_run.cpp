@@ -1,0 +1,221 @@
+#include "eval/bench_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "retrieval/metric.hpp"
+#include "retrieval/reference.hpp"
+
+namespace ps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::uint64_t mix(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+double uniform(std::uint64_t& state) { return static_cast<double>(mix(state) >> 11) * 0x1.0p-53; }
+
+double model_bytes(const ModelSet& set) {
+  double bytes = 0;
+  for (int b = 0; b < set.size(); ++b) {
+    const auto& m = set.model(b);
+    bytes += static_cast<double>(m.features.size()) * 4 + static_cast<double>(m.pca.basis.size() + m.pca.mean.size() +
+                                                                              m.pca.variances.size()) * 4 +
+             static_cast<double>(m.velocity_histogram.size()) * 4;
+  }
+  bytes += static_cast<double>(set.bases().size() + set.means().size() + set.sampled().size()) * 4;
+  bytes += static_cast<double>(set.histograms().size() + set.histogram_roots().size()) * 8;
+  return bytes;
+}
+
+// The paper's times per query, seconds: Table 3 (Matlab, small database) and Table 4
+// (C++ on a Core2 Duo, 3065 behaviours).
+std::string paper_figures(const BenchRow& row) {
+  if (row.exact) return "";
+  const std::string key = row.method + (row.jvh ? "+jvh" : "");
+  if (key == "dtw") return "Table 3: 57.1 s";
+  if (key == "sm-pca") return "Table 3: 8.6 s";
+  if (key == "msm") return "Table 3: 0.2 s; Table 4: 2.3 ms";
+  if (key == "msm+jvh") return "Table 4: 9.3 ms";
+  if (key == "dspm-pca") return "Table 3: 2.9 s; Table 4: 540 ms";
+  if (key == "dspm-pca+jvh") return "Table 4: 760 ms";
+  if (key == "sm-gplvm") return "Table 3: 189.7 s";
+  if (key == "dspm-gplvm") return "Table 3: 157.7 s";
+  return "";
+}
+
+}  // namespace
+
+Expected<ModelSet> grow_model_set(const ModelSet& set, int count, std::uint64_t seed,
+                                  const RetrievalSettings& settings) {
+  if (count < 1) return make_error(ErrorKind::usage, "the benchmark needs at least 1 behaviour, got {}", count);
+  std::vector<RetrievalModel> models;
+  models.reserve(static_cast<std::size_t>(count));
+  std::uint64_t state = seed;
+  for (int i = 0; i < count; ++i) {
+    const RetrievalModel& source = set.model(i % set.size());
+    if (i < set.size()) {
+      models.push_back(source);
+      continue;
+    }
+    // Another performer: body size within 10%, 1 cm of noise per coordinate.
+    FeatureMatrix features = source.features;
+    const float scale = static_cast<float>(0.9 + 0.2 * uniform(state));
+    for (Eigen::Index k = 0; k < features.size(); ++k) {
+      features.data()[k] = features.data()[k] * scale + static_cast<float>(0.02 * (uniform(state) - 0.5));
+    }
+    models.push_back(make_model(std::move(features)));
+  }
+  return ModelSet::build(std::move(models), settings);
+}
+
+Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std::filesystem::path>& takes,
+                                const BenchSettings& settings, const std::function<void(int, int)>& progress) {
+  if (takes.empty()) return make_error(ErrorKind::usage, "the benchmark needs at least one take");
+  if (settings.queries < 1) return make_error(ErrorKind::usage, "queries must be at least 1");
+  for (int t : settings.threads) {
+    if (t < 1 || t > 256) return make_error(ErrorKind::usage, "threads must be in [1, 256], got {}", t);
+  }
+  // The index, grown to the wanted size when asked.
+  const ModelSet* set = index.set.get();
+  std::optional<ModelSet> grown;
+  if (settings.behaviors > 0 && settings.behaviors != set->size()) {
+    auto made = grow_model_set(*set, settings.behaviors, settings.seed, settings.retrieval);
+    if (!made) return made.take_error();
+    grown = std::move(*made);
+    set = &*grown;
+  }
+  BenchReport report;
+  report.behaviors = set->size();
+  double feature_floats = 0;
+  for (int b = 0; b < set->size(); ++b) feature_floats += static_cast<double>(set->model(b).features.size());
+  report.features_mb = feature_floats * 4 / 1e6;
+  report.model_set_mb = model_bytes(*set) / 1e6;
+
+  // The query models, each from its take file (timed: it is part of every query).
+  struct Query {
+    std::filesystem::path take;
+    RetrievalModel model;
+  };
+  std::vector<Query> queries;
+  std::vector<double> take_ms;
+  for (const auto& take : takes) {
+    const auto start = Clock::now();
+    auto features = take_features(take, index.query_skeleton, index.feature_fps);
+    if (!features) return features.take_error();
+    queries.push_back({take, make_model(std::move(*features))});
+    take_ms.push_back(ms_since(start));
+  }
+  report.median_take_ms = median(take_ms);
+
+  struct Config {
+    std::string method;
+    bool jvh, exact;
+  };
+  std::vector<Config> configs;
+  for (const auto name : metric_names()) {
+    if (!make_metric(name, settings.retrieval)) continue;
+    for (const bool jvh : {false, true}) configs.push_back({std::string(name), jvh, false});
+  }
+  configs.push_back({"dspm-pca", false, true});
+  configs.push_back({"dspm-pca", true, true});
+
+  int done = 0;
+  const int total = static_cast<int>(configs.size());
+  for (const auto& config : configs) {
+    RetrievalSettings retrieval = settings.retrieval;
+    retrieval.exact = config.exact;
+    auto metric = make_metric(config.method, retrieval);
+    if (!metric) return metric.take_error();
+    std::optional<double> baseline;
+    if (settings.baseline) {
+      std::vector<double> times;
+      const auto budget_start = Clock::now();
+      for (int q = 0; q < settings.queries; ++q) {
+        const auto& query = queries[static_cast<std::size_t>(q) % queries.size()];
+        const auto start = Clock::now();
+        auto features = take_features(query.take, index.query_skeleton, index.feature_fps);
+        if (!features) return features.take_error();
+        RankOptions options;
+        options.jvh = config.jvh;
+        auto ranked = reference_rank(config.method, make_model(std::move(*features)), *set, retrieval, options);
+        if (!ranked) return ranked.take_error();
+        times.push_back(ms_since(start));
+        if (ms_since(budget_start) > settings.baseline_budget_s * 1000) break;
+      }
+      baseline = median(times);
+    }
+    for (int threads : settings.threads) {
+      std::vector<double> times;
+      for (int q = 0; q < settings.queries; ++q) {
+        const auto& query = queries[static_cast<std::size_t>(q) % queries.size()];
+        const auto start = Clock::now();
+        // The whole path: the take file read, retargeted and modelled again each time.
+        auto features = take_features(query.take, index.query_skeleton, index.feature_fps);
+        if (!features) return features.take_error();
+        RankOptions options;
+        options.jvh = config.jvh;
+        options.threads = threads;
+        options.top_n = 10;
+        auto ranked = rank(make_model(std::move(*features)), *set, **metric, options);
+        if (!ranked) return ranked.take_error();
+        times.push_back(ms_since(start));
+      }
+      report.rows.push_back({config.method, config.jvh, config.exact, threads, set->size(), median(times), baseline});
+    }
+    if (progress) progress(++done, total);
+  }
+  return report;
+}
+
+std::string bench_table(const BenchReport& report) {
+  std::string out = fmt::format(
+      "{} behaviours: features {:.1f} MB (float32), ranking data {:.1f} MB ({:.2f}x); take to features {:.2f} ms "
+      "of every query\n\n",
+      report.behaviors, report.features_mb, report.model_set_mb, report.model_set_mb / std::max(report.features_mb, 1e-9),
+      report.median_take_ms);
+  out += "| method | threads | median ms | reference ms | speed-up | paper |\n|---|---:|---:|---:|---:|---|\n";
+  for (const auto& row : report.rows) {
+    const std::string name = row.method + (row.exact ? " exact" : "") + (row.jvh ? " + Jvh" : "");
+    out += fmt::format("| {} | {} | {:.3f} | {} | {} | {} |\n", name, row.threads, row.median_ms,
+                       row.baseline_median_ms ? fmt::format("{:.3f}", *row.baseline_median_ms) : "-",
+                       row.baseline_median_ms ? fmt::format("{:.1f}x", *row.baseline_median_ms / row.median_ms) : "-",
+                       paper_figures(row));
+  }
+  return out;
+}
+
+std::string bench_json(const BenchReport& report) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& row : report.rows) {
+    rows.push_back({{"method", row.method},
+                    {"jvh", row.jvh},
+                    {"exact", row.exact},
+                    {"threads", row.threads},
+                    {"behaviors", row.behaviors},
+                    {"median_ms", row.median_ms},
+                    {"baseline_median_ms", row.baseline_median_ms ? nlohmann::json(*row.baseline_median_ms)
+                                                                  : nlohmann::json(nullptr)}});
+  }
+  return rows.dump(2) + "\n";
+}
+
+}  // namespace ps

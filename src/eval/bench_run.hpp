@@ -1,0 +1,61 @@
+// `bench`: the paper's Tables 3 and 4 on this machine. The median time of the whole
+// query path (take file read, retargeted, features, model, ranked top 10) for every
+// method, with and without Jvh, on 1 and 2 threads, beside the straightforward Eigen
+// implementation of the same metric (retrieval/reference.hpp) timed in the same run.
+// An index smaller than the wanted size is grown with perturbed copies of its
+// behaviours (noise and body-size changes on the features), like the paper's large
+// database of 3065 behaviours.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/query.hpp"
+
+namespace ps {
+
+struct BenchSettings {
+  int behaviors = 0;           // 0: the index as it is; else grown (or cut) to this many
+  int queries = 15;            // timed queries per row (the median is reported)
+  std::vector<int> threads = {1, 2};
+  bool baseline = true;        // time the reference implementation too
+  double baseline_budget_s = 3;  // per row: stop the reference after this long (at least 1 query)
+  std::uint64_t seed = 1;
+  RetrievalSettings retrieval;
+};
+
+struct BenchRow {
+  std::string method;
+  bool jvh = false;
+  bool exact = false;  // DSPM over every frame
+  int threads = 1;
+  int behaviors = 0;
+  double median_ms = 0;
+  std::optional<double> baseline_median_ms;  // single-threaded reference
+};
+
+struct BenchReport {
+  int behaviors = 0;
+  double features_mb = 0;    // the behaviours' float32 features
+  double model_set_mb = 0;   // what the ranking keeps in memory (features included)
+  double median_take_ms = 0; // take file -> features, part of every row's time
+  std::vector<BenchRow> rows;
+};
+
+// Perturbed copies of the set's behaviours until it has `count` (the first
+// min(count, size) are the originals); deterministic for a seed.
+Expected<ModelSet> grow_model_set(const ModelSet& set, int count, std::uint64_t seed,
+                                  const RetrievalSettings& settings);
+
+// `takes`: take files to query with (cycled). `progress(done, total)` after each row.
+Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std::filesystem::path>& takes,
+                                const BenchSettings& settings,
+                                const std::function<void(int, int)>& progress = {});
+
+std::string bench_table(const BenchReport& report);  // beside the paper's figures
+std::string bench_json(const BenchReport& report);
+
+}  // namespace ps

@@ -1,0 +1,82 @@
+// bench on a real index: grown sets keep the originals, rows cover every method with
+// and without Jvh per thread count, the JSON contract holds.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <set>
+#include <tuple>
+
+#include <nlohmann/json.hpp>
+
+#include "app/import.hpp"
+#include "cli/run_cli.hpp"
+#include "eval/bench_run.hpp"
+#include "support/data.hpp"
+
+namespace ps {
+namespace {
+
+class BenchRunTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::filesystem::temp_directory_path() / ("ps_bench_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    ImportSettings settings;
+    settings.inputs = {test::cmu("asf-amc/02"), test::cmu("asf-amc/14")};
+    settings.db = dir_ / "index.db";
+    const auto report = run_import(settings, nullptr);
+    ASSERT_TRUE(report) << report.error().describe();
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
+  static inline std::filesystem::path dir_;
+};
+
+TEST_F(BenchRunTest, GrownSetKeepsTheOriginalsAndPerturbsTheCopies) {
+  auto index = Index::open(dir_ / "index.db", false);
+  ASSERT_TRUE(index);
+  auto loaded = load_index(*index, {});
+  ASSERT_TRUE(loaded);
+  const ModelSet& set = *loaded->set;
+  auto grown = grow_model_set(set, set.size() * 3 + 1, 7, {});
+  ASSERT_TRUE(grown) << grown.error().describe();
+  ASSERT_EQ(grown->size(), set.size() * 3 + 1);
+  for (int b = 0; b < set.size(); ++b) EXPECT_TRUE(grown->model(b).features.isApprox(set.model(b).features));
+  const auto& copy = grown->model(set.size());
+  ASSERT_EQ(copy.features.rows(), set.model(0).features.rows());
+  const double change = (copy.features - set.model(0).features).cwiseAbs().maxCoeff();
+  EXPECT_GT(change, 1e-4);
+  EXPECT_LT(change, 0.5);
+  EXPECT_FALSE(grow_model_set(set, 0, 7, {}));
+}
+
+TEST_F(BenchRunTest, CommandPrintsEveryMethodJvhAndThreadCount) {
+  const CliRun bench = run("bench --db " + (dir_ / "index.db").string() + " --behaviors 200 --queries 2 --json");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  const auto rows = nlohmann::json::parse(bench.out);
+  std::set<std::tuple<std::string, bool, bool, int>> seen;
+  for (const auto& row : rows) {
+    for (const char* key : {"method", "jvh", "threads", "behaviors", "median_ms", "baseline_median_ms"}) {
+      ASSERT_TRUE(row.contains(key)) << key;
+    }
+    EXPECT_EQ(row["behaviors"].get<int>(), 200);
+    EXPECT_GT(row["median_ms"].get<double>(), 0.0);
+    EXPECT_GT(row["baseline_median_ms"].get<double>(), 0.0);
+    seen.insert({row["method"].get<std::string>(), row["jvh"].get<bool>(), row["exact"].get<bool>(),
+                 row["threads"].get<int>()});
+  }
+  for (const char* method : {"dtw", "sm-pca", "msm", "dspm-pca"}) {
+    for (const bool jvh : {false, true}) {
+      for (const int threads : {1, 2}) EXPECT_TRUE(seen.count({method, jvh, false, threads})) << method;
+    }
+  }
+  EXPECT_TRUE(seen.count({"dspm-pca", false, true, 1}));
+  const CliRun table = run("bench --db " + (dir_ / "index.db").string() + " --queries 1 --threads 1 --no-baseline");
+  ASSERT_EQ(table.status, 0) << table.err;
+  EXPECT_NE(table.out.find("Table 4: 540 ms"), std::string::npos) << table.out;
+  EXPECT_EQ(run("bench --db " + (dir_ / "index.db").string() + " --threads 0 --queries 1").status, 2);
+}
+
+}  // namespace
+}  // namespace ps
