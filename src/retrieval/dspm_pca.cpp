@@ -34,10 +34,15 @@ class DspmQuery final : public PreparedQuery {
       weights_ = *weights;
       weights_d_ = weights->cast<double>();
     }
+    probe_ = spread_rows(frames_, mean_, kProbeRows);
   }
 
   void lower_bounds(std::span<double> out) const override {
-    forward_lower_bounds(spread_rows(frames_, mean_, kProbeRows), set_, weights_ptr(), out);
+    forward_lower_bounds(probe_, set_, weights_ptr(), out);
+  }
+  bool lower_bounds_part(std::span<double> out, int begin, int end) const override {
+    forward_lower_bounds(probe_, set_, weights_ptr(), out, begin, end);
+    return true;
   }
 
   double distance(int b, double abandon_above) const override {
@@ -62,6 +67,7 @@ class DspmQuery final : public PreparedQuery {
   const ModelSet& set_;
   bool exact_;
   FeatureMatrix frames_;
+  FeatureMatrix probe_;  // the frames' spread rows for the batched bound
   Eigen::MatrixXf basis_;
   Eigen::VectorXf mean_;
   Eigen::VectorXf weights_;

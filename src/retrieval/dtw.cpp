@@ -157,14 +157,15 @@ namespace {
 class DtwQuery final : public PreparedQuery {
  public:
   DtwQuery(const RetrievalModel& query, const ModelSet& set, const Eigen::VectorXf* weights, double band)
-      : set_(set), query_(query.features), band_(band) {
+      : set_(set), query_(query.features), band_(band), rows_(static_cast<std::size_t>(set.size())) {
     if (weights != nullptr) weights_ = *weights;
   }
 
-  void lower_bounds(std::span<double> out) const override {
+  void lower_bounds(std::span<double> out) const override { lower_bounds_part(out, 0, set_.size()); }
+
+  bool lower_bounds_part(std::span<double> out, int begin, int end) const override {
     const int n = static_cast<int>(query_.rows());
-    rows_.assign(static_cast<std::size_t>(set_.size()), {});
-    for (int b = 0; b < set_.size(); ++b) {
+    for (int b = begin; b < end; ++b) {
       const FeatureMatrix& target = set_.model(b).features;
       const DtwBand cells = dtw_band(n, static_cast<int>(target.rows()), band_);
       auto& rows = rows_[static_cast<std::size_t>(b)];
@@ -173,6 +174,7 @@ class DtwQuery final : public PreparedQuery {
       for (double r : rows) sum += r;
       out[static_cast<std::size_t>(b)] = sum / static_cast<double>(n + target.rows());
     }
+    return true;
   }
 
   double distance(int b, double abandon_above) const override {
@@ -190,8 +192,9 @@ class DtwQuery final : public PreparedQuery {
   const FeatureMatrix& query_;
   double band_;
   Eigen::VectorXf weights_;
-  // Row bounds per behaviour, filled by lower_bounds() (called before any distance())
-  // and only read afterwards, so concurrent distance() calls are safe.
+  // Row bounds per behaviour (sized in the constructor), filled by lower_bounds() or
+  // lower_bounds_part() for disjoint ranges (called before any distance()) and only
+  // read afterwards, so concurrent calls are safe.
   mutable std::vector<std::vector<double>> rows_;
 };
 

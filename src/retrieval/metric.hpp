@@ -29,6 +29,11 @@ class PreparedQuery {
   virtual ~PreparedQuery() = default;
   // A lower bound on distance(b) for every behaviour b (out.size() == set size).
   virtual void lower_bounds(std::span<double> out) const = 0;
+  // The same for behaviours [begin, end) only, into out[begin, end) (out spans the whole
+  // set), so that rank() can split the work between threads; safe to call for
+  // disjoint ranges at once. Returns false, doing nothing, when the metric can only
+  // compute every bound in one go.
+  virtual bool lower_bounds_part(std::span<double> /*out*/, int /*begin*/, int /*end*/) const { return false; }
   // The exact distance; once it is sure to exceed abandon_above it may stop early and
   // return any value above abandon_above. Safe to call from several threads at once.
   virtual double distance(int b, double abandon_above) const = 0;

@@ -85,15 +85,17 @@ class MsmQuery final : public PreparedQuery {
     query_ = q;
   }
 
-  void lower_bounds(std::span<double> out) const override {
+  void lower_bounds(std::span<double> out) const override { lower_bounds_part(out, 0, set_.size()); }
+
+  bool lower_bounds_part(std::span<double> out, int begin, int end) const override {
     const int d = set_.subspace_dims();
     const Eigen::MatrixXf qt = query_.transpose().cast<float>();  // k x 42
     const Eigen::VectorXf root = root_.size() ? Eigen::VectorXf(root_.cast<float>())
                                               : Eigen::VectorXf::Ones(kFeatureDims);
     constexpr int kChunk = 512;
     Eigen::MatrixXf a;
-    for (int first = 0; first < set_.size(); first += kChunk) {
-      const int count = std::min(kChunk, set_.size() - first);
+    for (int first = begin; first < end; first += kChunk) {
+      const int count = std::min(kChunk, end - first);
       const auto h = set_.bases().middleCols(static_cast<Eigen::Index>(first) * d,
                                              static_cast<Eigen::Index>(count) * d);
       if (root_.size()) {
@@ -124,6 +126,7 @@ class MsmQuery final : public PreparedQuery {
         out[static_cast<std::size_t>(b)] = lower;
       }
     }
+    return true;
   }
 
   double distance(int b, double /*abandon_above*/) const override {

@@ -1,6 +1,8 @@
 #include "retrieval/rank.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -39,6 +41,18 @@ std::vector<double> jvh_similarities(const Eigen::VectorXf& query_histogram, con
 
 namespace {
 
+// Fewer behaviours than this per thread are not worth a thread.
+constexpr int kMinPerThread = 64;
+
+// Runs `work` on `threads` threads (this one included) and waits for all.
+template <class Work>
+void run_on_threads(int threads, const Work& work) {
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& thread : pool) thread.join();
+}
+
 bool better(const Match& a, const Match& b) {
   if (a.score != b.score) return a.score > b.score;
   return a.index < b.index;
@@ -70,7 +84,22 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
 
   const auto prepared = metric.prepare(query, set, weights);
   std::vector<double> bounds(static_cast<std::size_t>(n));
-  prepared->lower_bounds(bounds);
+  const int threads = std::min(options.threads, std::max(1, n / kMinPerThread));
+  {
+    // The bounds are most of a query's work: split them in parts between the threads
+    // when the metric can (each part a run of behaviours, so each product stays batched).
+    const int part = std::max(kMinPerThread, (n + 4 * threads - 1) / (4 * threads));
+    if (threads == 1 || !prepared->lower_bounds_part(bounds, 0, std::min(part, n))) {
+      prepared->lower_bounds(bounds);
+    } else {
+      std::atomic<int> next{part};
+      run_on_threads(threads, [&] {
+        for (int begin = next.fetch_add(part); begin < n; begin = next.fetch_add(part)) {
+          prepared->lower_bounds_part(bounds, begin, std::min(begin + part, n));
+        }
+      });
+    }
+  }
   std::vector<double> sims;
   if (options.jvh) sims = jvh_similarities(query.velocity_histogram, set, weights);
   const double alpha = metric.alpha();
@@ -101,45 +130,40 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
     best.insert(std::upper_bound(best.begin(), best.end(), match, better), match);
     if (best.size() > top) best.pop_back();
   };
-  // Batches of behaviours are evaluated (in parallel with threads > 1) against the
-  // threshold known before the batch; a batch of 1 is the plain sequential loop.
-  const std::size_t batch = options.threads > 1 ? static_cast<std::size_t>(options.threads) * 4 : 1;
-  std::vector<double> distances(batch);
-  for (std::size_t start = 0; start < order.size();) {
-    const double tau = threshold();
-    // Everything from here on has an upper score below tau: it cannot enter.
-    if (upper[static_cast<std::size_t>(order[start])] < tau) break;
-    const std::size_t count = std::min(batch, order.size() - start);
-    auto evaluate = [&](std::size_t k) {
-      const int b = order[start + k];
+  // Behaviours are evaluated in order of promise, each against the threshold known
+  // when it starts (by several threads at once with threads > 1); once the next one's
+  // bound cannot enter, none of the rest can. Abandoned or pruned behaviours surely
+  // score below the final threshold, so the result does not depend on the timing.
+  std::mutex lock;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> finished{false};
+  run_on_threads(threads, [&] {
+    while (!finished.load(std::memory_order_relaxed)) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= order.size()) break;
+      const int b = order[i];
+      double tau;
+      {
+        const std::lock_guard<std::mutex> guard(lock);
+        tau = threshold();
+      }
+      if (upper[static_cast<std::size_t>(b)] < tau) {
+        finished = true;
+        break;
+      }
       // Slightly widened, so a behaviour abandoned by the metric surely scores below tau.
       const double limit = tau == -kInf ? kInf : distance_limit(b, tau) * (1.0 + 1e-9) + 1e-12;
-      distances[k] = limit < 0 ? kInf : prepared->distance(b, limit);
-    };
-    if (count == 1) {
-      evaluate(0);
-    } else {
-      std::vector<std::thread> pool;
-      const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(options.threads), count);
-      for (std::size_t t = 0; t < workers; ++t) {
-        pool.emplace_back([&, t] {
-          for (std::size_t k = t; k < count; k += workers) evaluate(k);
-        });
-      }
-      for (auto& thread : pool) thread.join();
-    }
-    for (std::size_t k = 0; k < count; ++k) {
-      const int b = order[start + k];
-      if (!std::isfinite(distances[k])) continue;
+      const double distance = limit < 0 ? kInf : prepared->distance(b, limit);
+      if (!std::isfinite(distance)) continue;
       Match match;
       match.index = b;
-      match.distance = distances[k];
+      match.distance = distance;
       match.similarity = options.jvh ? sims[static_cast<std::size_t>(b)] : 0.0;
-      match.score = score_of(b, distances[k]);
+      match.score = score_of(b, distance);
+      const std::lock_guard<std::mutex> guard(lock);
       insert(match);
     }
-    start += count;
-  }
+  });
   return best;
 }
 

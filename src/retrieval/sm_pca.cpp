@@ -24,6 +24,10 @@ class SmQuery final : public PreparedQuery {
   void lower_bounds(std::span<double> out) const override {
     forward_lower_bounds(probe_, set_, weights_.size() ? &weights_ : nullptr, out);
   }
+  bool lower_bounds_part(std::span<double> out, int begin, int end) const override {
+    forward_lower_bounds(probe_, set_, weights_.size() ? &weights_ : nullptr, out, begin, end);
+    return true;
+  }
 
   double distance(int b, double abandon_above) const override {
     const int d = set_.subspace_dims();

@@ -64,12 +64,13 @@ FeatureMatrix spread_rows(const Eigen::Ref<const FeatureMatrix>& frames,
 }
 
 void forward_lower_bounds(const Eigen::Ref<const FeatureMatrix>& probe, const ModelSet& set,
-                          const Eigen::VectorXf* weights, std::span<double> out) {
-  const int n = set.size();
+                          const Eigen::VectorXf* weights, std::span<double> out, int begin, int end) {
+  const int n = end < 0 ? set.size() : std::min(end, set.size());
   const int d = set.subspace_dims();
   const Eigen::Index s = probe.rows();
-  std::fill(out.begin(), out.end(), 0.0);
-  if (s == 0 || n == 0) return;
+  if (begin >= n) return;
+  std::fill(out.begin() + begin, out.begin() + n, 0.0);
+  if (s == 0) return;
   const Eigen::VectorXf w = weights ? *weights : Eigen::VectorXf::Ones(kFeatureDims);
   const float wmax = w.maxCoeff();
   const float wmin = w.minCoeff();
@@ -83,7 +84,7 @@ void forward_lower_bounds(const Eigen::Ref<const FeatureMatrix>& probe, const Mo
   const Eigen::VectorXf rnorm = r.rowwise().norm();
   constexpr int kChunk = 128;  // behaviours per product, so its output stays in cache
   Eigen::MatrixXf proj, dot;
-  for (int first = 0; first < n; first += kChunk) {
+  for (int first = begin; first < n; first += kChunk) {
     const int count = std::min(kChunk, n - first);
     proj.noalias() = r * set.bases().middleCols(static_cast<Eigen::Index>(first) * d,
                                                 static_cast<Eigen::Index>(count) * d);

@@ -26,10 +26,12 @@ double max_reconstruction_error(const Eigen::Ref<const FeatureMatrix>& frames,
 FeatureMatrix spread_rows(const Eigen::Ref<const FeatureMatrix>& frames,
                           const Eigen::Ref<const Eigen::VectorXf>& mean, int count);
 
-// For every behaviour b: a lower bound on max over the rows of `probe` of Err(H_b, x),
-// computed in float with one matrix product over all bases, minus a rounding margin.
+// For every behaviour b in [begin, end) (end < 0: to the last): a lower bound on max
+// over the rows of `probe` of Err(H_b, x) into out[b], computed in float with one
+// matrix product over all bases, minus a rounding margin.
 void forward_lower_bounds(const Eigen::Ref<const FeatureMatrix>& probe, const ModelSet& set,
-                          const Eigen::VectorXf* weights, std::span<double> out);
+                          const Eigen::VectorXf* weights, std::span<double> out, int begin = 0,
+                          int end = -1);
 
 // Query subspace padded to d columns (zero columns when the query has fewer).
 Eigen::MatrixXf padded_basis(const PcaModel& pca, int d);
