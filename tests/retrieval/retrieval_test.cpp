@@ -270,6 +270,43 @@ TEST(RetrievalProperties, FastRankingMatchesReference) {
   }
 }
 
+// Large enough for rank() to split the work: two threads give exactly the one-thread
+// ranking, and the bounds computed in parts equal the bounds computed at once.
+TEST(RetrievalProperties, TwoThreadsRankExactlyLikeOne) {
+  std::mt19937 rng(11);
+  const RetrievalSettings settings;
+  const ModelSet set = build(random_models(rng, 700, 25, 60), settings);
+  for (const std::string& name : kMetrics) {
+    auto metric = make_metric(name, settings);
+    ASSERT_TRUE(metric);
+    const RetrievalModel query = make_model(random_motion(rng, 40));
+    for (const bool jvh : {false, true}) {
+      RankOptions one;
+      one.jvh = jvh;
+      one.top_n = 25;
+      RankOptions two = one;
+      two.threads = 2;
+      auto a = rank(query, set, **metric, one);
+      auto b = rank(query, set, **metric, two);
+      ASSERT_TRUE(a && b);
+      ASSERT_EQ(a->size(), 25u);
+      ASSERT_EQ(b->size(), 25u);
+      for (std::size_t i = 0; i < a->size(); ++i) {
+        EXPECT_EQ((*a)[i].index, (*b)[i].index) << name << " rank " << i;
+        EXPECT_EQ((*a)[i].score, (*b)[i].score) << name << " rank " << i;
+      }
+    }
+    const auto prepared = (*metric)->prepare(query, set, nullptr);
+    std::vector<double> whole(static_cast<std::size_t>(set.size())), parts(whole.size(), -1.0);
+    prepared->lower_bounds(whole);
+    for (int begin = 0; begin < set.size(); begin += 97) {
+      ASSERT_TRUE(prepared->lower_bounds_part(parts, begin, std::min(begin + 97, set.size()))) << name;
+    }
+    // Equal up to float rounding: parts change how the products are blocked.
+    for (std::size_t i = 0; i < whole.size(); ++i) EXPECT_NEAR(whole[i], parts[i], 1e-6 * (1 + whole[i])) << name << " " << i;
+  }
+}
+
 TEST(RetrievalProperties, DtwBandAndBoundKeepBruteForceRanking) {
   std::mt19937 rng(8);
   RetrievalSettings settings;
