@@ -47,6 +47,7 @@ add_subdirectory(src/retrieval)
 add_subdirectory(src/index)
 add_subdirectory(src/app)
 add_subdirectory(src/cli)
+add_subdirectory(firmware)
 
 if(PUPPETSEARCH_TESTS)
   enable_testing()

@@ -31,3 +31,21 @@ puppetsearch_tests(cli ps_io nlohmann_json::nlohmann_json)
 puppetsearch_tests(index ps_app)
 puppetsearch_tests(puppet ps_puppet ps_io)
 puppetsearch_tests(app ps_app nlohmann_json::nlohmann_json)
+
+# The firmware, run in simavr: needs the AVR toolchain (firmware/CMakeLists.txt) and
+# libsimavr. Not a puppetsearch_tests module: it links the simulator and a bench file.
+find_package(PkgConfig QUIET)
+if(TARGET puppet_firmware AND PkgConfig_FOUND)
+  pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
+  if(SIMAVR_FOUND)
+    file(GLOB firmware_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/firmware/*.cpp")
+    add_executable(ps_firmware_tests ${firmware_sources})
+    target_include_directories(ps_firmware_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/src")
+    target_include_directories(ps_firmware_tests SYSTEM PRIVATE ${SIMAVR_INCLUDE_DIRS})
+    target_link_libraries(ps_firmware_tests PRIVATE PkgConfig::SIMAVR elf GTest::gtest_main puppetsearch_warnings)
+    target_compile_definitions(ps_firmware_tests PRIVATE
+      PUPPET_FIRMWARE_ELF="$<TARGET_PROPERTY:puppet_firmware,ELF_FILE>")
+    add_dependencies(ps_firmware_tests puppet_firmware)
+    gtest_discover_tests(ps_firmware_tests DISCOVERY_TIMEOUT 60)
+  endif()
+endif()
