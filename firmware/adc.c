@@ -14,7 +14,7 @@ static uint8_t prescaler_bits = _BV(ADPS2) | _BV(ADPS1); /* clk / 64 */
 
 /* AVCC (the pots' supply) as reference, so readings are ratiometric: the pot's wiper
  * gives the same code whatever the USB voltage is. A8..A15 need MUX5 in ADCSRB. */
-static void select_channel(uint8_t c) {
+static inline __attribute__((always_inline)) void select_channel(uint8_t c) {
   ADMUX = (uint8_t)(_BV(REFS0) | (c & 7u));
   if (c & 8u) {
     ADCSRB |= _BV(MUX5);
@@ -77,7 +77,8 @@ void adc_results(uint16_t out[ADC_CHANNELS], uint8_t* any_saturated) {
   }
 }
 
-/* About 60 cycles per conversion: add, maybe switch channel, start the next. */
+/* Add, maybe switch channel, start the next: about 50 cycles with no calls (a call
+ * would make the handler save every call-clobbered register). */
 ISR(ADC_vect) {
   uint16_t value = ADC;
   if (discard) {

@@ -160,6 +160,7 @@ static void poll_commands(void) {
   static uint8_t frame[PUPPET_MAX_FRAME];
   static uint8_t length, overlong;
   uint8_t byte;
+  if (!uart_has_input()) return; /* the common case: woken by the ADC, not the host */
   if (uart_rx_overflowed()) overlong = 1; /* bytes were lost inside this frame */
   while (uart_read(&byte)) {
     if (byte != 0) {

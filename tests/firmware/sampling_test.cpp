@@ -39,6 +39,7 @@ TEST(FirmwareBoot, HelloFirstThenSamplesAt60HzInSimulatedTime) {
   EXPECT_EQ(std::string(hello.name, strnlen(hello.name, PUPPET_NAME_LENGTH)), "puppet-mega2560");
   EXPECT_LT(packets.front().time_s, 0.1) << "with an IMU the hello comes at once";
 
+  puppet.reset_load_meter();
   puppet.run_for(1.0);
   auto more = puppet.take_packets();
   packets.insert(packets.end(), more.begin(), more.end());

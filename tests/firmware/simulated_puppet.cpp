@@ -83,6 +83,7 @@ struct SimulatedPuppet::Sim {
   bool rx_timer_armed = false;
   // CPU load
   avr_cycle_count_t sleeping_cycles = 0;
+  avr_cycle_count_t meter_start = 0;
 };
 
 struct SimCallbacks {
@@ -323,8 +324,14 @@ std::vector<Packet> SimulatedPuppet::take_packets() {
 }
 
 double SimulatedPuppet::awake_fraction() const {
-  if (sim_->avr->cycle == 0) return 0;
-  return 1.0 - static_cast<double>(sim_->sleeping_cycles) / static_cast<double>(sim_->avr->cycle);
+  const avr_cycle_count_t total = sim_->avr->cycle - sim_->meter_start;
+  if (total == 0) return 0;
+  return 1.0 - static_cast<double>(sim_->sleeping_cycles) / static_cast<double>(total);
+}
+
+void SimulatedPuppet::reset_load_meter() {
+  sim_->meter_start = sim_->avr->cycle;
+  sim_->sleeping_cycles = 0;
 }
 
 }  // namespace puppetsearch::firmware_test

@@ -73,8 +73,10 @@ class SimulatedPuppet {
   std::vector<Packet> take_packets();
   // Frames that ended in 0x00 but failed COBS, length or CRC checks (must stay 0).
   int bad_frames() const { return bad_frames_; }
-  // Share of simulated cycles in which the CPU was awake (not in sleep mode).
+  // Share of simulated cycles since the last reset_load_meter() (or since reset) in
+  // which the CPU was awake, not in sleep mode: the firmware's CPU load.
   double awake_fraction() const;
+  void reset_load_meter();
 
  private:
   struct Sim;
