@@ -11,11 +11,19 @@
 #include <sim_io.h>
 #include <sim_irq.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
 #include "device/puppet_protocol.h"
+
+// simavr 1.6's avr_terminate() does not free the IRQ tables and hooks its cores
+// allocate (about 5 kB per simulated board); LeakSanitizer is told about those two
+// allocation sites only, so leaks in the bench itself are still reported.
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:avr_init_irq\nleak:avr_irq_register_notify\n";
+}
 
 namespace puppetsearch::firmware_test {
 
@@ -284,7 +292,7 @@ void SimulatedPuppet::send_command(uint8_t type, uint16_t sequence,
                                    const std::vector<uint8_t>& body) {
   std::vector<uint8_t> packet(PUPPET_HEADER + body.size() + PUPPET_CRC);
   puppet_put_header(packet.data(), type, sequence);
-  std::memcpy(packet.data() + PUPPET_HEADER, body.data(), body.size());
+  std::copy(body.begin(), body.end(), packet.begin() + PUPPET_HEADER);
   std::vector<uint8_t> frame(packet.size() + packet.size() / 254 + 2);
   frame.resize(puppet_frame_packet(packet.data(), body.size(), frame.data()));
   send_bytes(frame);
