@@ -125,8 +125,29 @@ uint8_t imu_read_quaternion(int16_t quat[4]) {
     return 0;
   }
   fusion_failures = 0;
+  int16_t q[4];
   for (uint8_t i = 0; i < 4; ++i) {
-    quat[i] = (int16_t)((uint16_t)raw[2 * i] | (uint16_t)((uint16_t)raw[2 * i + 1] << 8));
+    q[i] = (int16_t)((uint16_t)raw[2 * i] | (uint16_t)((uint16_t)raw[2 * i + 1] << 8));
   }
+  imu_to_spec_world(q, quat);
   return 1;
+}
+
+/* c * v for c = cos 45 deg = 46341 / 65536, rounded, clamped to int16. */
+static int16_t times_half_sqrt2(int32_t v) {
+  if (v > 46340l) return 32767; /* only a sensor's non-unit garbage gets here */
+  if (v < -46340l) return -32767;
+  return (int16_t)((v * 46341l + 32768l) >> 16);
+}
+
+/* The BNO055's fused quaternion turns sensor vectors into its own world frame, whose
+ * +Z points up (against gravity). The protocol's world is the spec's, +Y up. The fixed
+ * change W = Rx(-90 deg) = (c, -c, 0, 0), c = cos 45 deg, takes the BNO055's +Z to +Y,
+ * and W * q is, written out: w' = c(w + x), x' = c(x - w), y' = c(y + z), z' = c(z - y).
+ * How the sensor sits in the torso is the host calibration's orientation offset. */
+void imu_to_spec_world(const int16_t q[4], int16_t out[4]) {
+  out[0] = times_half_sqrt2((int32_t)q[0] + q[1]);
+  out[1] = times_half_sqrt2((int32_t)q[1] - q[0]);
+  out[2] = times_half_sqrt2((int32_t)q[2] + q[3]);
+  out[3] = times_half_sqrt2((int32_t)q[3] - q[2]);
 }

@@ -14,8 +14,11 @@
 /* Looks for the sensor for up to about `wait_ms` (it needs 650 ms after power-up)
  * and puts it in NDOF fusion mode. Returns 1 when it answered. */
 uint8_t imu_init(uint16_t wait_ms);
-/* Reads the quaternion (w, x, y, z in 1/16384). Returns 1 when the read worked and
- * the value is usable; otherwise leaves `quat` untouched. */
+/* Reads the quaternion (w, x, y, z in 1/16384), turned into the spec's world frame
+ * (+Y up; see imu_to_spec_world). Returns 1 when the read worked and the value is
+ * usable; otherwise leaves `quat` untouched. */
 uint8_t imu_read_quaternion(int16_t quat[4]);
+/* The BNO055's quaternion (world +Z up) as one in the spec's world (+Y up). */
+void imu_to_spec_world(const int16_t bno055[4], int16_t spec[4]);
 
 #endif

@@ -139,10 +139,28 @@ TEST(FirmwareSampling, PotAtEitherRailSetsSaturation) {
   }
 }
 
-TEST(FirmwareImu, QuaternionPassesThroughInNdofMode) {
+// The BNO055's quaternion (its world: +Z up) as the protocol carries it (the spec's
+// world: +Y up): Rx(-90 deg) * q, in doubles.
+std::array<double, 4> in_spec_world(const std::array<int16_t, 4>& q) {
+  const double c = std::sqrt(0.5);
+  return {c * (q[0] + q[1]), c * (q[1] - q[0]), c * (q[2] + q[3]), c * (q[3] - q[2])};
+}
+
+// Rotates v by the unit quaternion q (w, x, y, z).
+std::array<double, 3> rotate(const std::array<double, 4>& q, const std::array<double, 3>& v) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  return {(1 - 2 * (y * y + z * z)) * v[0] + 2 * (x * y - w * z) * v[1] + 2 * (x * z + w * y) * v[2],
+          2 * (x * y + w * z) * v[0] + (1 - 2 * (x * x + z * z)) * v[1] + 2 * (y * z - w * x) * v[2],
+          2 * (x * z - w * y) * v[0] + 2 * (y * z + w * x) * v[1] + (1 - 2 * (x * x + y * y)) * v[2]};
+}
+
+TEST(FirmwareImu, QuaternionPassesThroughInTheSpecsWorldFrame) {
   SimulatedPuppet puppet(PUPPET_FIRMWARE_ELF, true);
-  const std::array<int16_t, 4> tilted{11585, -11585, 0, 0};  // -90 degrees about x
-  puppet.set_imu_quaternion(tilted);
+  // The sensor upright, turned 30 degrees about its world's vertical (+Z).
+  const double half = 15.0 * M_PI / 180.0;
+  const std::array<int16_t, 4> heading{static_cast<int16_t>(std::lround(16384 * std::cos(half))), 0, 0,
+                                       static_cast<int16_t>(std::lround(16384 * std::sin(half)))};
+  puppet.set_imu_quaternion(heading);
   boot(puppet);
   EXPECT_EQ(puppet.imu_mode(), 0x0C) << "the firmware puts the BNO055 in NDOF fusion mode";
   puppet.run_for(0.1);
@@ -150,17 +168,29 @@ TEST(FirmwareImu, QuaternionPassesThroughInNdofMode) {
   ASSERT_GE(samples.size(), 5u);
   for (const auto& s : samples) {
     EXPECT_EQ(s.flags & (PUPPET_FLAG_IMU_PRESENT | PUPPET_FLAG_IMU_ERROR), PUPPET_FLAG_IMU_PRESENT);
-    for (unsigned i = 0; i < 4; ++i) EXPECT_EQ(s.quat[i], tilted[i]);
+    std::array<double, 4> q{};
+    for (unsigned i = 0; i < 4; ++i) q[i] = s.quat[i] / PUPPET_QUAT_SCALE;
+    // The sensor's up is the world's up (+Y) in the protocol's frame.
+    auto up = rotate(q, {0, 0, 1});
+    EXPECT_NEAR(up[0], 0, 1e-3);
+    EXPECT_NEAR(up[1], 1, 1e-3);
+    EXPECT_NEAR(up[2], 0, 1e-3);
   }
+
+  // Any orientation: exactly the fixed frame change, to the count.
   const std::array<int16_t, 4> turned{-8192, 8192, -8192, 8192};
-  puppet.set_imu_quaternion(turned);
-  puppet.run_for(0.02);
-  puppet.take_packets();
-  puppet.run_for(0.1);
-  samples = samples_in(puppet.take_packets());
-  ASSERT_GE(samples.size(), 5u);
-  for (const auto& s : samples) {
-    for (unsigned i = 0; i < 4; ++i) EXPECT_EQ(s.quat[i], turned[i]);
+  const std::array<int16_t, 4> tilted{11585, -11585, 3, -7};
+  for (const auto& raw : {turned, tilted}) {
+    puppet.set_imu_quaternion(raw);
+    puppet.run_for(0.02);
+    puppet.take_packets();
+    puppet.run_for(0.1);
+    samples = samples_in(puppet.take_packets());
+    ASSERT_GE(samples.size(), 5u);
+    const auto expected = in_spec_world(raw);
+    for (const auto& s : samples) {
+      for (unsigned i = 0; i < 4; ++i) EXPECT_NEAR(s.quat[i], expected[i], 1.0) << "component " << i;
+    }
   }
 }
 
@@ -182,7 +212,7 @@ TEST(FirmwareImu, SensorThatStopsAnsweringGivesImuErrorAndSamplingGoesOn) {
   for (size_t i = 0; i < samples.size(); ++i) {
     EXPECT_EQ(samples[i].flags & (PUPPET_FLAG_IMU_PRESENT | PUPPET_FLAG_IMU_ERROR),
               PUPPET_FLAG_IMU_PRESENT | PUPPET_FLAG_IMU_ERROR);
-    EXPECT_EQ(samples[i].quat[1], last[1]) << "the stale value, flagged";
+    EXPECT_NEAR(samples[i].quat[1], in_spec_world(last)[1], 1.0) << "the stale value, flagged";
     if (i > 0) {
       EXPECT_NEAR(samples[i].time_us - samples[i - 1].time_us, kPeriodUs, 30.0);
     }
