@@ -228,6 +228,35 @@ TEST(FirmwareImu, SensorThatStopsAnsweringGivesImuErrorAndSamplingGoesOn) {
   EXPECT_EQ(puppet.bad_frames(), 0);
 }
 
+TEST(FirmwareImu, SensorThatHoldsTheBusCostsBoundedTimeAndGivesImuError) {
+  SimulatedPuppet puppet(PUPPET_FIRMWARE_ELF, true);
+  boot(puppet);
+  puppet.set_imu_hangs_bus(true);
+  puppet.run_for(0.02);
+  puppet.take_packets();
+  puppet.reset_load_meter();
+  puppet.run_for(0.5);
+  const double awake = puppet.awake_fraction();
+  auto samples = samples_in(puppet.take_packets());
+  ASSERT_GE(samples.size(), 29u) << "every bus wait is bounded, so sampling keeps its rate";
+  for (size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_NE(samples[i].flags & PUPPET_FLAG_IMU_ERROR, 0u);
+    if (i > 0) {
+      EXPECT_NEAR(samples[i].time_us - samples[i - 1].time_us, kPeriodUs, 30.0);
+    }
+  }
+  std::printf("hung bus: awake %.1f%%\n", 100.0 * awake);
+  EXPECT_LT(awake, 0.5);
+
+  puppet.set_imu_hangs_bus(false);
+  puppet.run_for(0.04);
+  puppet.take_packets();
+  puppet.run_for(0.1);
+  for (const auto& s : samples_in(puppet.take_packets())) {
+    EXPECT_EQ(s.flags & PUPPET_FLAG_IMU_ERROR, 0u);
+  }
+}
+
 TEST(FirmwareImu, SensorThatResetItselfIsPutBackIntoFusionMode) {
   SimulatedPuppet puppet(PUPPET_FIRMWARE_ELF, true);
   boot(puppet);

@@ -78,6 +78,9 @@ struct SimulatedPuppet::Sim {
   avr_irq_t* twi_input = nullptr;
   avr_twi_t* twi = nullptr;
   bool twi_address_write = false;  // the last master step sent SLA+W
+  avr_regbit_t twint{};            // where the TWI's TWINT flag really is
+  avr_io_write_t twcr_write = nullptr;  // simavr's own TWCR handler
+  void* twcr_param = nullptr;
   avr_irq_t* uart_input = nullptr;
   SimulatedPuppet* owner = nullptr;
   // BNO055
@@ -137,11 +140,6 @@ struct SimCallbacks {
     msg.u.v = value;
     const uint8_t cond = static_cast<uint8_t>(msg.u.twi.msg);
     const uint8_t addr = static_cast<uint8_t>(msg.u.twi.addr);
-    // Every message comes from a TWCR write with TWINT set, which on the chip clears
-    // TWINT until the step ends; simavr 1.6 leaves it set when the TWI interrupt is
-    // not enabled, so a polling master would see each step end at once.
-    avr_clear_interrupt(sim->avr, &sim->twi->twi);
-    avr_regbit_clear(sim->avr, sim->twi->twi.raised);
     if (cond & TWI_COND_STOP) {
       sim->imu_selected = false;
     }
@@ -173,6 +171,16 @@ struct SimCallbacks {
       sim->imu_pointer = (reg + 1u) & 0x7Fu;
       avr_raise_irq(sim->twi_input, avr_twi_irq_msg(TWI_COND_READ, addr, data));
     }
+  }
+
+  // Writing TWCR with TWINT set starts a TWI step and clears TWINT until the step
+  // ends; simavr 1.6 leaves it set when the TWI interrupt is not enabled, so a polling
+  // master would see every step end at once. The bench runs simavr's handler, then
+  // clears the flag; the step's end (a cycle timer, even a 0-cycle one) sets it again.
+  static void twcr_write(avr_t* avr, avr_io_addr_t addr, uint8_t v, void* param) {
+    auto* sim = static_cast<SimulatedPuppet::Sim*>(param);
+    sim->twcr_write(avr, addr, v, sim->twcr_param);
+    if (v & (1u << sim->twint.bit)) avr_regbit_clear(avr, sim->twint);
   }
 
   // simavr 1.6 reports SLA+W as a data byte (0x28 ACK / 0x30 NACK); a real TWI says
@@ -242,6 +250,12 @@ SimulatedPuppet::SimulatedPuppet(const std::string& elf_path, bool imu_attached)
     if (std::strcmp(io->kind, "twi") == 0) sim_->twi = reinterpret_cast<avr_twi_t*>(io);
   }
   if (!sim_->adc || !sim_->twi) throw std::runtime_error("simavr's atmega2560 lacks its ADC or TWI");
+  sim_->twint = sim_->twi->twi.raised;
+  auto& twcr = avr->io[AVR_DATA_TO_IO(sim_->twi->r_twcr)].w;
+  sim_->twcr_write = twcr.c;
+  sim_->twcr_param = twcr.param;
+  twcr.c = &SimCallbacks::twcr_write;
+  twcr.param = sim_.get();
   for (unsigned pot = 0; pot < PUPPET_POT_COUNT; ++pot) set_pot_millivolts(pot, 2500);
 }
 
@@ -267,6 +281,18 @@ void SimulatedPuppet::set_pot_millivolts(unsigned pot, uint32_t millivolts) {
 }
 
 void SimulatedPuppet::set_imu_attached(bool attached) { sim_->imu_attached = attached; }
+
+// The simulated TWI ends each step by raising TWINT; pointing that flag at a reserved
+// I/O address (0x1FF, below the ATmega2560's RAM at 0x200) keeps every step pending,
+// as a bus held low would.
+void SimulatedPuppet::set_imu_hangs_bus(bool hangs) {
+  avr_regbit_t& raised = sim_->twi->twi.raised;
+  if (hangs) {
+    raised.reg = 0x1FF;
+  } else {
+    raised = sim_->twint;
+  }
+}
 
 void SimulatedPuppet::set_imu_quaternion(const std::array<int16_t, 4>& quat) {
   for (unsigned i = 0; i < 4; ++i) {

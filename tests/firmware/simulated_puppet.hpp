@@ -51,6 +51,8 @@ class SimulatedPuppet {
   void set_pot_millivolts(unsigned pot, uint32_t millivolts);
   // Whether the emulated BNO055 answers on the bus (false: it NACKs, as if unplugged).
   void set_imu_attached(bool attached);
+  // A sensor that holds the bus (SCL stretched for ever): no TWI step ever finishes.
+  void set_imu_hangs_bus(bool hangs);
   // The BNO055's fused quaternion registers (w, x, y, z in 1/16384).
   void set_imu_quaternion(const std::array<int16_t, 4>& quat);
   // The operating mode the firmware last wrote to the BNO055 (0x0C = NDOF).
