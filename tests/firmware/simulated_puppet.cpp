@@ -82,7 +82,6 @@ struct SimulatedPuppet::Sim {
   avr_io_write_t twcr_write = nullptr;  // simavr's own TWCR handler
   void* twcr_param = nullptr;
   avr_irq_t* uart_input = nullptr;
-  SimulatedPuppet* owner = nullptr;
   // BNO055
   bool imu_attached = false;
   bool imu_selected = false;
@@ -203,7 +202,6 @@ struct SimCallbacks {
 
 SimulatedPuppet::SimulatedPuppet(const std::string& elf_path, bool imu_attached)
     : sim_(std::make_unique<Sim>()) {
-  sim_->owner = this;
   sim_->imu_attached = imu_attached;
   sim_->imu_registers[0x00] = 0xA0;  // CHIP_ID
   sim_->imu_registers[0x01] = 0xFB;  // ACC_ID
