@@ -125,6 +125,17 @@ TEST_F(FirmwareCommands, FastestRateLosesNoSamples) {
   std::printf("200 Hz: awake %.1f%%\n", 100.0 * puppet.awake_fraction());
 }
 
+TEST_F(FirmwareCommands, SlowestRateIsAccepted) {
+  Ack ack;
+  command(PUPPET_CMD_SET_RATE, 4, ack, rate_body(1));
+  EXPECT_EQ(ack.status, PUPPET_ACK_OK);
+  puppet.run_for(0.05);  // the 60 Hz sample already under way
+  puppet.take_packets();
+  size_t count = 0;
+  EXPECT_NEAR(mean_period_us(3.1, &count), 1e6, 1.0) << "a period of 30 timer wraps";
+  EXPECT_EQ(count, 3u);
+}
+
 TEST_F(FirmwareCommands, OutOfRangeRateIsRefusedAndChangesNothing) {
   Ack ack;
   for (uint16_t hz : std::initializer_list<uint16_t>{0, PUPPET_MAX_RATE_HZ + 1, 0xFFFF}) {
