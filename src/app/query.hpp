@@ -25,11 +25,11 @@ namespace ps {
 constexpr double kMinQuerySeconds = 0.25;
 
 // The defaults are the most accurate combination in `puppetsearch eval` with the
-// simulated puppeteer (docs/benchmarks.md): DTW with limbs weighted by how much each
-// moved, without Jvh, which lowered every method's accuracy there.
+// simulated puppeteer (docs/benchmarks.md): DTW with Jvh, limbs weighted by how much
+// each moved.
 struct QuerySettings {
   std::string method = "dtw";
-  bool jvh = false;
+  bool jvh = true;
   int top = 10;
   // "" or "all": every limb weighs 1; "auto": by how much each moved; else a
   // comma-separated list of limbs (retrieval/weights.hpp).

@@ -67,6 +67,14 @@ Run add_eval_command(CLI::App& app) {
   command->add_option("--partial", args->settings.puppeteer.partial_probability,
                       "probability that the puppeteer performs only one or two limbs")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  command->add_option("--alpha", args->settings.retrieval.alpha,
+                      "eq. 9's alpha for metre-valued distances with Jvh, per square metre")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  command->add_option("--msm-alpha", args->settings.retrieval.msm_alpha, "eq. 9's alpha for MSM with Jvh")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  command->add_option("--dtw-band", args->settings.retrieval.dtw_band,
+                      "DTW's Sakoe-Chiba band, a fraction of the longer sequence (1 = none)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   command->add_option("-o,--out", args->out, "folder to write eval.md, eval.svg and eval.json into");
   command->add_flag("--json", args->json, "print JSON instead of markdown");
   add_input_options(*command, args->input);

@@ -42,8 +42,7 @@ Run add_query_command(CLI::App& app) {
   for (const auto name : metric_names()) methods += (methods.empty() ? "" : ", ") + std::string(name);
   command->add_option("--method", s.method, "retrieval metric: " + methods)->capture_default_str();
   command->add_flag("--jvh,!--no-jvh", s.jvh,
-                    "combine the metric with the joint velocity histogram (eq. 9-11; default off: it "
-                    "lowered accuracy in `puppetsearch eval`)");
+                    "combine the metric with the joint velocity histogram (eq. 9-11; default on)");
   command->add_option("--top", s.top, "how many matches to show")->capture_default_str()
       ->check(CLI::Range(1, 100000));
   command->add_option("--limbs", s.limbs,

@@ -15,7 +15,15 @@
 // alone decide the ranking. (Reading the paper's units as CMU ASF length units,
 // 0.0564 m, would give 3.1 m^-2 instead, but then its D range would have been [0, 33].)
 // MSM's distance (1 - cos^2 of the first canonical angle) is unitless in [0, 1]; by the
-// same rule msm_alpha = 1.
+// same rule msm_alpha would be 1.
+//
+// The defaults are not that rule but what `puppetsearch eval` found most accurate with
+// the simulated puppeteer on the staged AMC index (docs/benchmarks.md): with alpha =
+// 0.25 the Jvh term outweighed the distance and lowered every method's accuracy (DTW
+// mean rank 7.1 -> 12.6); alpha = 4 m^-2 (alpha D_max^2 = 16) made Jvh help DTW (6.6 ->
+// 6.4 with every limb, 5.0 -> 5.0 with auto limbs) and DSPM (21.6 -> 21.2). MSM gains
+// nothing from Jvh at any alpha tried (1 to 256); msm_alpha = 16 keeps the same
+// alpha D_max^2 scale as the metres' default.
 #pragma once
 
 #include <cstdint>
@@ -27,11 +35,12 @@
 namespace ps {
 
 // The paper's alpha = 0.01 for its D range [0, 10], rescaled to the measured range of
-// D in metres, [0, 2] (see above).
+// D in metres, [0, 2] (see above), and the default chosen by eval.
 constexpr double kPaperDistanceRange = 10.0;
 constexpr double kMeasuredDistanceRangeMetres = 2.0;
-constexpr double kDefaultAlphaPerSquareMetre =
+constexpr double kPaperRuleAlphaPerSquareMetre =
     0.01 * (kPaperDistanceRange / kMeasuredDistanceRangeMetres) * (kPaperDistanceRange / kMeasuredDistanceRangeMetres);
+constexpr double kDefaultAlphaPerSquareMetre = 4.0;
 
 struct RetrievalSettings {
   int subspace_dims = 5;      // M' of eq. 1, for SM, MSM and DSPM (paper: 5)
@@ -39,10 +48,13 @@ struct RetrievalSettings {
   bool exact = false;         // DSPM uses every frame of both sides instead of K
   std::uint64_t seed = 0x5eed5eedULL;  // for the K-frame draws, so queries reproduce
   double alpha = kDefaultAlphaPerSquareMetre;  // eq. 9 for metre-valued distances, m^-2
-  double msm_alpha = 1.0;     // eq. 9 for MSM's unitless distance
+  double msm_alpha = 16.0;    // eq. 9 for MSM's unitless distance (chosen by eval)
   // DTW's Sakoe-Chiba band: half-width as a fraction of the longer sequence; 1 or
-  // more means no band.
-  double dtw_band = 0.1;
+  // more means no band. 0.05 ranked best in eval (mean rank of DTW+Jvh with auto limbs
+  // 5.8 at 0.01, 5.3 at 0.03, 5.2 at 0.05, 6.4 at 0.2, 6.9 at 0.3): the band follows
+  // the diagonal of the two lengths, so a slower or faster performance is already
+  // aligned, and a wide band lets unrelated motion warp onto the query.
+  double dtw_band = 0.05;
 
   // Usage error naming the first bad field.
   Status validate() const;

@@ -83,8 +83,11 @@ Eigen::VectorXf auto_limb_weights(const Eigen::VectorXf& velocity_histogram, flo
   Eigen::VectorXf weights = Eigen::VectorXf::Ones(kFeatureDims);
   if (!(most > 0)) return weights;
   for (int l = 0; l < kLimbCount; ++l) {
-    const auto share = static_cast<float>(motion[static_cast<std::size_t>(l)] / most);
-    set_limb(weights, static_cast<Limb>(l), std::max(floor, share));
+    // Cubed: a limb moving half as much as the most active one weighs 1/8. Sharper
+    // weights ranked the simulated puppeteer's targets better in `eval` (mean rank of
+    // DTW+Jvh on the AMC index 5.22 with the plain share, 5.03 squared, 4.99 cubed).
+    const double share = motion[static_cast<std::size_t>(l)] / most;
+    set_limb(weights, static_cast<Limb>(l), std::max(floor, static_cast<float>(share * share * share)));
   }
   return weights;
 }

@@ -29,8 +29,9 @@ Expected<std::vector<Limb>> parse_limbs(std::string_view text);
 // The listed limbs weigh 1, the others `floor` (in (0, 1]).
 Eigen::VectorXf limb_weights(const std::vector<Limb>& limbs, float floor = 0.1f);
 
-// --limbs auto: each limb weighs its share of the query's velocity histogram (per
-// joint) relative to the most active limb, but at least `floor`, so still limbs still count a little.
+// --limbs auto: each limb weighs the cube of its motion (the query's velocity histogram
+// per joint) relative to the most active limb, but at least `floor`, so still limbs
+// still count a little.
 // A query that does not move at all gets all ones.
 Eigen::VectorXf auto_limb_weights(const Eigen::VectorXf& velocity_histogram, float floor = 0.1f);
 

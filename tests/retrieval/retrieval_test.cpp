@@ -65,7 +65,8 @@ TEST(RetrievalSettings, Validation) {
   const RetrievalSettings defaults;
   EXPECT_EQ(defaults.subspace_dims, 5);
   EXPECT_EQ(defaults.samples, 50);
-  EXPECT_NEAR(defaults.alpha, 0.25, 1e-12);  // 0.01 per (D range / 10)^2, D range 2 m
+  EXPECT_NEAR(kPaperRuleAlphaPerSquareMetre, 0.25, 1e-12);  // 0.01 per (D range / 10)^2, D range 2 m
+  EXPECT_EQ(defaults.alpha, 4.0);  // chosen by eval
 }
 
 TEST(RetrievalMetric, NamesAndFactory) {
@@ -151,6 +152,11 @@ TEST(RetrievalLimbs, ParseAndWeights) {
   EXPECT_EQ(a(3 * static_cast<int>(FeatureJoint::right_elbow)), 1.0f);
   EXPECT_EQ(a(hand), 0.1f);
   EXPECT_EQ(auto_limb_weights(Eigen::VectorXf::Zero(kFeatureDims)), Eigen::VectorXf::Ones(kFeatureDims));
+  // A limb moving half as much weighs the cube, 1/8.
+  jvh(3 * static_cast<int>(FeatureJoint::left_hand)) = 1.0f;
+  const Eigen::VectorXf half = auto_limb_weights(jvh, 0.1f);
+  EXPECT_FLOAT_EQ(half(3 * static_cast<int>(FeatureJoint::left_shoulder)), 0.125f);
+  EXPECT_FLOAT_EQ(half(3 * static_cast<int>(FeatureJoint::right_shoulder)), 1.0f);
 }
 
 TEST(RetrievalProperties, SamplingIsReproducibleAndDistinct) {
