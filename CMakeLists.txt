@@ -46,6 +46,8 @@ add_subdirectory(src/segment)
 add_subdirectory(src/retrieval)
 add_subdirectory(src/index)
 add_subdirectory(src/app)
+add_subdirectory(src/web)
+add_subdirectory(web)
 add_subdirectory(src/cli)
 
 if(PUPPETSEARCH_TESTS)

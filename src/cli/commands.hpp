@@ -45,5 +45,6 @@ Run add_import_command(CLI::App& app);
 Run add_behaviors_command(CLI::App& app);
 Run add_stats_command(CLI::App& app);
 Run add_query_command(CLI::App& app);
+Run add_serve_command(CLI::App& app);
 
 }  // namespace ps::cli

@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
   add(&ps::cli::add_behaviors_command);
   add(&ps::cli::add_stats_command);
   add(&ps::cli::add_query_command);
+  add(&ps::cli::add_serve_command);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,358 @@
+// The JSON API of docs/api.md: behaviours, previews, BVH export, queries from an
+// uploaded take or from the live frames, and the live stream.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "io/bvh.hpp"
+#include "io/motion_file.hpp"
+#include "retrieval/settings.hpp"
+#include "retrieval/weights.hpp"
+#include "web/state.hpp"
+
+namespace ps::web {
+
+namespace {
+
+using nlohmann::json;
+
+// The feature joints' bones: head, arms and legs, and the torso as neck to each hip.
+constexpr int kBones[][2] = {{0, 13}, {0, 1}, {0, 2}, {1, 3}, {3, 5}, {2, 4},  {4, 6},
+                             {7, 9},  {9, 11}, {8, 10}, {10, 12}, {7, 8}, {0, 7}, {0, 8}};
+
+float rounded(float v) { return std::round(v * 1e4f) / 1e4f; }
+
+json joint_names() {
+  json names = json::array();
+  for (int j = 0; j < kFeatureJointCount; ++j) names.push_back(std::string(feature_joint_name(j)));
+  return names;
+}
+
+json bones() {
+  json out = json::array();
+  for (const auto& bone : kBones) out.push_back({bone[0], bone[1]});
+  return out;
+}
+
+json behavior_json(const BehaviorEntry& b) {
+  return {{"id", b.id},          {"clip", b.clip},         {"start_frame", b.start_frame},
+          {"end_frame", b.end_frame}, {"fps", b.fps},      {"description", b.description},
+          {"duration_s", b.duration_s()}};
+}
+
+// The same objects as `puppetsearch query --json`.
+json hits_json(const std::vector<QueryHit>& hits) {
+  json out = json::array();
+  for (const auto& hit : hits) {
+    const auto& b = hit.behavior;
+    out.push_back({{"rank", hit.rank},       {"id", b.id},
+                   {"score", hit.match.score}, {"distance", hit.match.distance},
+                   {"clip", b.clip},         {"start_frame", b.start_frame},
+                   {"end_frame", b.end_frame}, {"fps", b.fps},
+                   {"description", b.description}});
+  }
+  return out;
+}
+
+Expected<json> parse_body(const httplib::Request& req) {
+  try {
+    json body = json::parse(req.body);
+    if (!body.is_object()) return make_error(ErrorKind::usage, "the request body must be a JSON object");
+    return body;
+  } catch (const json::exception& e) {
+    return make_error(ErrorKind::usage, "the request body is not JSON: {}", e.what());
+  }
+}
+
+// method, jvh, limbs and top of a request body, with query --json's defaults.
+Expected<QuerySettings> query_settings(const json& body) {
+  QuerySettings settings;
+  try {
+    settings.method = body.value("method", settings.method);
+    settings.jvh = body.value("jvh", settings.jvh);
+    settings.limbs = body.value("limbs", settings.limbs);
+    settings.top = body.value("top", settings.top);
+  } catch (const json::exception& e) {
+    return make_error(ErrorKind::usage, "bad query option: {}", e.what());
+  }
+  const auto names = metric_names();
+  if (std::find(names.begin(), names.end(), settings.method) == names.end()) {
+    return make_error(ErrorKind::usage, "unknown method '{}'", settings.method);
+  }
+  if (settings.top < 1 || settings.top > 100) return make_error(ErrorKind::usage, "top must be 1..100");
+  return settings;
+}
+
+Expected<Take> body_take(const json& body) {
+  if (!body.contains("take") || !body["take"].is_string()) {
+    return make_error(ErrorKind::usage, "the body needs \"take\": the text of a take file");
+  }
+  return parse_take(body["take"].get<std::string>(), body.value("name", std::string("upload.take.csv")));
+}
+
+Expected<std::vector<QueryHit>> query_take(WebServer::State& s, const Take& take,
+                                           const QuerySettings& settings) {
+  const double length_s = take.times_s.back() - take.times_s.front();
+  if (length_s < kMinQuerySeconds) {
+    return make_error(ErrorKind::usage, "the performance lasts {:.3f} s; a query needs at least {} s",
+                      length_s, kMinQuerySeconds);
+  }
+  auto features = s.poser.take_joints(take, s.loaded.feature_fps);
+  if (!features) return features.take_error();
+  std::lock_guard lock(s.index_mutex);
+  return run_query(s.loaded, *features, settings);
+}
+
+std::optional<BehaviorEntry> find_behavior(WebServer::State& s, const std::string& id_text) {
+  const auto id = std::stoll(id_text);
+  for (const auto& b : s.loaded.behaviors) {
+    if (b.id == id) return b;
+  }
+  return std::nullopt;
+}
+
+json frame_json(const WebServer::State& s, const PuppetFrame& frame) {
+  json angles = json::array();
+  for (int a = 0; a < kPuppetAngleCount; ++a) angles.push_back(puppet_angle(frame.pose, a));
+  const auto& q = frame.pose.torso;
+  json joints = json::array();
+  for (const float v : s.poser.joints(frame.pose)) joints.push_back(rounded(v));
+  return {{"seq", frame.seq}, {"t", frame.host_time_s}, {"source", frame.source},
+          {"angles", angles}, {"torso", {q.w(), q.x(), q.y(), q.z()}}, {"joints", joints}};
+}
+
+Expected<PuppetPose> pose_from_json(const json& item) {
+  PuppetPose pose;
+  try {
+    const auto& angles = item.at("angles");
+    if (!angles.is_array() || angles.size() != kPuppetAngleCount) {
+      return make_error(ErrorKind::usage, "a frame needs {} angles", kPuppetAngleCount);
+    }
+    for (int a = 0; a < kPuppetAngleCount; ++a) puppet_angle(pose, a) = angles[a].get<double>();
+    if (item.contains("torso")) {
+      const auto& q = item["torso"];
+      pose.torso = Quat(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>(),
+                        q.at(3).get<double>());
+    }
+  } catch (const json::exception& e) {
+    return make_error(ErrorKind::usage, "bad frame: {}", e.what());
+  }
+  const double norm = pose.torso.norm();
+  if (!std::isfinite(norm) || norm < 1e-9) return make_error(ErrorKind::usage, "the torso quaternion is zero");
+  pose.torso.normalize();
+  for (int a = 0; a < kPuppetAngleCount; ++a) {
+    if (!std::isfinite(puppet_angle(pose, a))) return make_error(ErrorKind::usage, "an angle is not finite");
+  }
+  return pose;
+}
+
+template <class F>
+httplib::Server::Handler with_body(WebServer::State& s, F handler) {
+  return [&s, handler](const httplib::Request& req, httplib::Response& res) {
+    auto body = parse_body(req);
+    if (!body) return send_error(res, body.error());
+    handler(s, *body, res);
+  };
+}
+
+}  // namespace
+
+void register_api(WebServer::State& state) {
+  auto& http = state.http;
+  WebServer::State& s = state;
+
+  http.Get("/api/info", [&s](const httplib::Request&, httplib::Response& res) {
+    json methods = json::array();
+    for (const auto name : metric_names()) methods.push_back(std::string(name));
+    json limbs = json::array();
+    for (int l = 0; l < kLimbCount; ++l) limbs.push_back(std::string(limb_name(static_cast<Limb>(l))));
+    send_json(res, {{"behaviors", s.loaded.behaviors.size()}, {"feature_fps", s.loaded.feature_fps},
+                    {"methods", methods}, {"limbs", limbs}, {"joints", joint_names()},
+                    {"bones", bones()}, {"max_upload_bytes", s.options.max_upload_bytes},
+                    {"live_rate_hz", s.options.live_rate_hz}, {"now_s", host_now_s()}});
+  });
+
+  http.Get("/api/behaviors", [&s](const httplib::Request&, httplib::Response& res) {
+    json out = json::array();
+    for (const auto& b : s.loaded.behaviors) out.push_back(behavior_json(b));
+    send_json(res, out);
+  });
+
+  http.Get(R"(/api/behaviors/(\d{1,15})/joints)", [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto behavior = find_behavior(s, req.matches[1]);
+    if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
+    std::lock_guard lock(s.index_mutex);
+    auto data = s.index.behavior_data(behavior->id);
+    if (!data) return send_error(res, data.error());
+    json out = joints_json(data->features, s.loaded.feature_fps);
+    out["behavior"] = behavior_json(*behavior);
+    send_json(res, out);
+  });
+
+  // Only behaviours of the index, by id: no path ever comes from the request.
+  http.Get(R"(/api/behaviors/(\d{1,15})/bvh)", [&s](const httplib::Request& req, httplib::Response& res) {
+    const auto behavior = find_behavior(s, req.matches[1]);
+    if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
+    auto clip = read_motion(behavior->clip);
+    if (!clip) return send_error(res, clip.error());
+    auto cut = slice(*clip, behavior->start_frame, std::min(behavior->end_frame, clip->frames));
+    if (!cut) return send_error(res, cut.error());
+    res.set_header("Content-Disposition", fmt::format("attachment; filename=\"behavior-{}.bvh\"", behavior->id));
+    res.set_content(format_bvh(*cut), "application/octet-stream");
+  });
+
+  http.Post("/api/query", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
+    const auto started = std::chrono::steady_clock::now();
+    auto settings = query_settings(body);
+    if (!settings) return send_error(res, settings.error());
+    auto take = body_take(body);
+    if (!take) return send_error(res, take.error());
+    auto hits = query_take(st, *take, *settings);
+    if (!hits) return send_error(res, hits.error());
+    res.set_header("Server-Timing", fmt::format("query;dur={:.1f}",
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count()));
+    send_json(res, hits_json(*hits));
+  }));
+
+  http.Post("/api/take/joints", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
+    auto take = body_take(body);
+    if (!take) return send_error(res, take.error());
+    auto joints = st.poser.take_joints(*take, st.loaded.feature_fps);
+    if (!joints) return send_error(res, joints.error());
+    send_json(res, joints_json(*joints, st.loaded.feature_fps));
+  }));
+
+  http.Post("/api/live/frames", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
+    if (!body.contains("frames") || !body["frames"].is_array() || body["frames"].size() > 1000) {
+      return send_error(res, 400, "the body needs \"frames\": up to 1000 {angles, torso} objects");
+    }
+    std::vector<PuppetPose> poses;
+    for (const auto& item : body["frames"]) {
+      auto pose = pose_from_json(item);
+      if (!pose) return send_error(res, pose.error());
+      poses.push_back(*pose);
+    }
+    std::uint64_t seq = 0;
+    for (const auto& pose : poses) seq = st.hub.push(PuppetFrame{0, host_now_s(), "virtual", pose});
+    send_json(res, {{"seq", seq}, {"t", host_now_s()}});
+  }));
+
+  http.Post("/api/live/play", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
+    auto take = body_take(body);
+    if (!take) return send_error(res, take.error());
+    const double start = host_now_s();
+    if (auto played = st.player.play(*take, st.options.live_rate_hz); !played) {
+      return send_error(res, played.error());
+    }
+    send_json(res, {{"samples", take->samples()}, {"start_s", start},
+                    {"duration_s", take->times_s.back() - take->times_s.front()}});
+  }));
+
+  http.Post("/api/live/stop", with_body(s, [](WebServer::State& st, const json&, httplib::Response& res) {
+    st.player.stop();
+    send_json(res, {{"stopped", true}});
+  }));
+
+  // The live frames from from_s to to_s (host seconds; default: the last `seconds`).
+  http.Post("/api/live/query", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
+    const auto started = std::chrono::steady_clock::now();
+    auto settings = query_settings(body);
+    if (!settings) return send_error(res, settings.error());
+    double from_s = 0, to_s = 0;
+    try {
+      to_s = body.value("to_s", host_now_s());
+      from_s = body.contains("from_s") ? body["from_s"].get<double>() : to_s - body.value("seconds", 3.0);
+    } catch (const json::exception& e) {
+      return send_error(res, 400, std::string("bad time range: ") + e.what());
+    }
+    auto take = take_from_frames(st.hub.between(from_s, to_s));
+    if (!take) return send_error(res, take.error());
+    auto hits = query_take(st, *take, *settings);
+    if (!hits) return send_error(res, hits.error());
+    const double elapsed_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+    send_json(res, {{"frames", take->samples()}, {"duration_s", take->times_s.back()},
+                    {"elapsed_ms", elapsed_ms}, {"results", hits_json(*hits)}});
+  }));
+
+  // Server-sent events: one "frame" event per live frame, from the newest one on.
+  http.Get("/api/live/stream", [&s](const httplib::Request&, httplib::Response& res) {
+    auto last = std::make_shared<std::uint64_t>(0);
+    if (const auto latest = s.hub.latest()) *last = latest->seq - 1;
+    res.set_header("Cache-Control", "no-cache");
+    res.set_chunked_content_provider("text/event-stream", [&s, last](std::size_t, httplib::DataSink& sink) {
+      const auto frames = s.hub.wait_after(*last, std::chrono::milliseconds(500));
+      if (s.hub.closed()) {
+        sink.done();
+        return true;
+      }
+      std::string out;
+      for (const auto& frame : frames) {
+        out += "event: frame\ndata: " + frame_json(s, frame).dump() + "\n\n";
+        *last = frame.seq;
+      }
+      if (out.empty()) out = ": idle\n\n";
+      return sink.write(out.data(), out.size());
+    });
+  });
+}
+
+void send_json(httplib::Response& response, const json& body) {
+  response.set_content(body.dump(), "application/json");
+}
+
+void send_error(httplib::Response& response, int status, const std::string& message) {
+  response.status = status;
+  send_json(response, {{"error", message}});
+}
+
+void send_error(httplib::Response& response, const Error& error) {
+  const int status = error.kind == ErrorKind::usage || error.kind == ErrorKind::bad_input ? 400
+                     : error.kind == ErrorKind::unsupported                            ? 422
+                                                                                       : 500;
+  send_error(response, status, error.describe());
+}
+
+json joints_json(const FeatureMatrix& positions, double fps) {
+  json frames = json::array();
+  for (Eigen::Index f = 0; f < positions.rows(); ++f) {
+    json row = json::array();
+    for (Eigen::Index c = 0; c < positions.cols(); ++c) row.push_back(rounded(positions(f, c)));
+    frames.push_back(std::move(row));
+  }
+  return {{"fps", fps}, {"joints", joint_names()}, {"bones", bones()}, {"frames", frames}};
+}
+
+Expected<PoseToJoints> PoseToJoints::create(std::shared_ptr<const Skeleton> skeleton) {
+  if (!skeleton) return make_error(ErrorKind::usage, "the index has no human skeleton to show the puppet on");
+  auto retargeter = Retargeter::create(skeleton);
+  if (!retargeter) return retargeter.take_error();
+  auto extractor = FeatureExtractor::create(skeleton);
+  if (!extractor) return extractor.take_error();
+  PoseToJoints out;
+  out.retargeter_ = std::make_shared<Retargeter>(std::move(*retargeter));
+  out.extractor_ = std::make_shared<FeatureExtractor>(std::move(*extractor));
+  return out;
+}
+
+std::array<float, kFeatureDims> PoseToJoints::joints(const PuppetPose& pose) const {
+  std::array<float, kFeatureDims> out{};
+  auto clip = retargeter_->clip(std::span<const PuppetPose>(&pose, 1), 30.0);
+  if (!clip) return out;
+  FeatureMatrix row(1, kFeatureDims);
+  extractor_->run(*clip, 0, row);
+  std::copy(row.data(), row.data() + kFeatureDims, out.begin());
+  return out;
+}
+
+Expected<FeatureMatrix> PoseToJoints::take_joints(const Take& take, double fps) const {
+  auto poses = resample_take(take, fps);
+  if (!poses) return poses.take_error();
+  auto clip = retargeter_->clip(*poses, fps);
+  if (!clip) return clip.take_error();
+  return extractor_->run(*clip);
+}
+
+}  // namespace ps::web

@@ -1,0 +1,175 @@
+#include "web/server.hpp"
+
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "web/security.hpp"
+#include "web/state.hpp"
+
+namespace ps::web {
+
+namespace {
+
+std::string mime_type(const std::filesystem::path& path) {
+  const auto ext = path.extension().string();
+  if (ext == ".html") return "text/html; charset=utf-8";
+  if (ext == ".js" || ext == ".mjs") return "text/javascript; charset=utf-8";
+  if (ext == ".css") return "text/css; charset=utf-8";
+  if (ext == ".json") return "application/json";
+  if (ext == ".png") return "image/png";
+  if (ext == ".svg") return "image/svg+xml";
+  return "application/octet-stream";
+}
+
+bool starts_with(const std::string& text, std::string_view prefix) {
+  return text.compare(0, prefix.size(), prefix) == 0;
+}
+
+// Every request: the Host header first (DNS rebinding), then for POST the origin,
+// the body's type and the token. Returns true when the request was refused.
+bool refuse(WebServer::State& s, const httplib::Request& req, httplib::Response& res) {
+  if (!host_header_allowed(req.get_header_value("Host"), s.host_names, s.port)) {
+    send_error(res, 403, "this server answers only to its own host name (localhost)");
+    return true;
+  }
+  if (req.method == "GET" || req.method == "HEAD") return false;
+  if (req.method != "POST") {
+    send_error(res, 405, "only GET and POST are served");
+    return true;
+  }
+  if (!origin_allowed(req.get_header_value("Origin"), s.host_names, s.port)) {
+    send_error(res, 403, "POST requests must come from the page's own origin");
+    return true;
+  }
+  const auto type = req.get_header_value("Content-Type");
+  if (type != "application/json" && !starts_with(type, "application/json;")) {
+    send_error(res, 415, "POST bodies must be JSON (Content-Type: application/json)");
+    return true;
+  }
+  if (req.get_header_value(kTokenHeader) != s.options.token) {
+    send_error(res, 403, fmt::format("missing or wrong {} header (reload the page)", kTokenHeader));
+    return true;
+  }
+  return false;
+}
+
+void serve_static(WebServer::State& s, const httplib::Request& req, httplib::Response& res) {
+  const auto path = static_file_path(s.static_root, req.path);
+  if (!path) {
+    send_error(res, 400, "not a plain path inside the page's folder");
+    return;
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(*path, ec)) {
+    send_error(res, 404, "no such file");
+    return;
+  }
+  std::ifstream in(*path, std::ios::binary);
+  std::stringstream body;
+  body << in.rdbuf();
+  std::string text = body.str();
+  if (path->filename() == "index.html") {
+    // The page reads the per-launch token from its own HTML; other origins cannot.
+    const std::string marker = "%PUPPETSEARCH_TOKEN%";
+    if (const auto at = text.find(marker); at != std::string::npos) {
+      text.replace(at, marker.size(), s.options.token);
+    }
+    res.set_header("Cache-Control", "no-store");
+  }
+  res.set_content(text, mime_type(*path).c_str());
+}
+
+}  // namespace
+
+WebServer::WebServer(std::unique_ptr<State> state) : state_(std::move(state)) {}
+
+WebServer::~WebServer() {
+  stop();
+  state_->player.stop();
+}
+
+Expected<std::unique_ptr<WebServer>> WebServer::create(const ServeOptions& given) {
+  ServeOptions options = given;
+  if (options.token.empty()) options.token = make_token();
+  std::error_code ec;
+  const auto root = std::filesystem::canonical(options.static_dir, ec);
+  if (ec || !std::filesystem::is_regular_file(root / "index.html")) {
+    return Error{ErrorKind::io,
+                 "the web page's folder is missing or has no index.html (build the "
+                 "puppetsearch_web target, or give --web DIR)",
+                 options.static_dir.string(), 0, 0};
+  }
+  auto index = Index::open(options.db, false);
+  if (!index) return index.take_error();
+  auto loaded = load_index(*index, RetrievalSettings{});
+  if (!loaded) return loaded.take_error();
+  auto poser = PoseToJoints::create(loaded->query_skeleton);
+  if (!poser) return poser.take_error();
+  auto state = std::make_unique<State>(std::move(options), std::move(*index), std::move(*loaded),
+                                       std::move(*poser));
+  state->static_root = root;
+  state->host_names = allowed_host_names(state->options.host);
+
+  State& s = *state;
+  s.http.set_payload_max_length(s.options.max_upload_bytes);
+  s.http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
+    return refuse(s, req, res) ? httplib::Server::HandlerResponse::Handled
+                               : httplib::Server::HandlerResponse::Unhandled;
+  });
+  s.http.set_default_headers({{"X-Content-Type-Options", "nosniff"},
+                              {"X-Frame-Options", "DENY"},
+                              {"Referrer-Policy", "no-referrer"}});
+  register_api(s);
+  // Everything that is not the API is a file of the page's folder.
+  s.http.Get(R"(/(?!api/).*)", [&s](const httplib::Request& req, httplib::Response& res) {
+    serve_static(s, req, res);
+  });
+  s.http.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
+    send_error(res, 500, "internal error");
+  });
+  return std::unique_ptr<WebServer>(new WebServer(std::move(state)));
+}
+
+Status WebServer::bind() {
+  auto& s = *state_;
+  if (s.options.port == 0) {
+    s.port = s.http.bind_to_any_port(s.options.host);
+    if (s.port <= 0) s.port = 0;
+  } else if (s.http.bind_to_port(s.options.host, s.options.port)) {
+    s.port = s.options.port;
+  }
+  if (s.port == 0) {
+    return make_error(ErrorKind::io, "cannot listen on {}:{} (in use, or not an address of this machine)",
+                      s.options.host, s.options.port);
+  }
+  return ok();
+}
+
+int WebServer::port() const { return state_->port; }
+
+std::string WebServer::url() const {
+  const auto& host = state_->options.host;
+  const bool any = host == "0.0.0.0" || host == "::";
+  const std::string shown = any ? "127.0.0.1" : host.find(':') != std::string::npos ? "[" + host + "]" : host;
+  return fmt::format("http://{}:{}/", shown, state_->port);
+}
+
+const std::string& WebServer::token() const { return state_->options.token; }
+
+LiveHub& WebServer::live() { return state_->hub; }
+
+Status WebServer::run() {
+  if (!state_->http.listen_after_bind()) {
+    return make_error(ErrorKind::io, "the web server stopped with an error on {}", url());
+  }
+  return ok();
+}
+
+void WebServer::stop() {
+  state_->hub.close();
+  state_->http.stop();
+}
+
+}  // namespace ps::web

@@ -1,0 +1,68 @@
+// The server's shared state and the pieces its request handlers share (internal to
+// the web module).
+#pragma once
+
+#include <array>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "app/query.hpp"
+#include "features/body_features.hpp"
+#include "index/index.hpp"
+#include "puppet/retarget.hpp"
+#include "web/live.hpp"
+#include "web/server.hpp"
+
+// After Eigen: <resolv.h>, which it pulls in, defines a macro `_res`.
+#include <httplib.h>
+
+namespace ps::web {
+
+// Puppet poses to the 14 feature joints' positions (body-centred, metres) on the
+// index's query skeleton: what the page draws.
+class PoseToJoints {
+ public:
+  static Expected<PoseToJoints> create(std::shared_ptr<const Skeleton> skeleton);
+  std::array<float, kFeatureDims> joints(const PuppetPose& pose) const;
+  Expected<FeatureMatrix> take_joints(const Take& take, double fps) const;
+
+ private:
+  std::shared_ptr<Retargeter> retargeter_;
+  std::shared_ptr<FeatureExtractor> extractor_;
+};
+
+struct WebServer::State {
+  ServeOptions options;
+  std::filesystem::path static_root;  // canonical
+  std::vector<std::string> host_names;
+  httplib::Server http;
+  int port = 0;
+
+  std::mutex index_mutex;  // SQLite handle and the loaded models
+  Index index;
+  LoadedIndex loaded;
+  PoseToJoints poser;
+
+  LiveHub hub;
+  TakePlayer player{hub};
+
+  State(ServeOptions o, Index i, LoadedIndex l, PoseToJoints p)
+      : options(std::move(o)), index(std::move(i)), loaded(std::move(l)), poser(std::move(p)) {}
+};
+
+// The handlers of docs/api.md, registered on state.http.
+void register_api(WebServer::State& state);
+
+// An error answer: {"error": message} with the HTTP status of its kind.
+void send_error(httplib::Response& response, const Error& error);
+void send_error(httplib::Response& response, int status, const std::string& message);
+void send_json(httplib::Response& response, const nlohmann::json& body);
+
+// frames x 42 joint positions as the API's {"fps", "joints", "bones", "frames"}.
+nlohmann::json joints_json(const FeatureMatrix& positions, double fps);
+
+}  // namespace ps::web
