@@ -1,1 +1,255 @@
-// placeholder
+// The page: live view fed by the server's stream of puppet frames, the virtual
+// puppet, recording and live queries, ranked previews, the chosen behaviour's player
+// and BVH export. API: docs/api.md.
+import * as THREE from './three.module.js';
+import { Stage } from './view.js';
+import { VirtualPuppet, buildSliders } from './puppet.js';
+import { loopPreview } from './preview.js';
+
+const $ = (id) => document.getElementById(id);
+const token = document.querySelector('meta[name="ps-token"]').content;
+
+async function api(path, body) {
+  const init = body === undefined ? {} : {
+    method: 'POST', body: JSON.stringify(body),
+    headers: { 'Content-Type': 'application/json', 'X-Puppetsearch-Token': token },
+  };
+  const res = await fetch(path, init);
+  const data = await res.json();
+  if (!res.ok) throw new Error(data.error || res.statusText);
+  return data;
+}
+
+// What tests and the latency figures read.
+const stats = { frames: 0, frameLatencyMs: [], resultsShownMs: [], lastQueryMs: 0, results: 0, chosen: null, errors: [] };
+window.ps = { stats };
+
+const info = await api('/api/info');
+const clock = await (async () => {  // server host time = performance.now()/1000 + offset
+  const t0 = performance.now(); const i = await api('/api/info'); const t1 = performance.now();
+  return i.now_s - (t0 + t1) / 2000;
+})();
+const serverNow = () => performance.now() / 1000 + clock;
+
+info.methods.forEach((m) => $('method').add(new Option(m, m, m === 'dspm-pca', m === 'dspm-pca')));
+const limbBoxes = info.limbs.map((name) => {
+  const label = document.createElement('label'); const box = document.createElement('input');
+  box.type = 'checkbox'; box.value = name; label.append(box, ' ' + name.replace('_', ' '));
+  $('limbs').append(label); return box;
+});
+const stage = new Stage($('view'), info.bones);
+const status = (text) => { $('status').textContent = text; };
+status(`${info.behaviors} behaviours`);
+
+// ---- the live stream --------------------------------------------------------------
+let lastFrame = null;
+let motion = 0;  // smoothed joint speed, m/s
+const stream = new EventSource('/api/live/stream');
+stream.addEventListener('frame', (event) => {
+  const frame = JSON.parse(event.data);
+  if (lastFrame) {
+    let d = 0; for (let k = 0; k < 42; k++) d = Math.max(d, Math.abs(frame.joints[k] - lastFrame.joints[k]));
+    const dt = Math.max(1e-3, frame.t - lastFrame.t);
+    motion = 0.8 * motion + 0.2 * (d / dt);
+  }
+  lastFrame = frame;
+  stats.frames++;
+  stage.live.set(frame.joints);
+  stage.afterRender(() => {
+    stats.frameLatencyMs.push((serverNow() - frame.t) * 1000);
+    if (stats.frameLatencyMs.length > 600) stats.frameLatencyMs.shift();
+  });
+  autoRecord(frame);
+});
+stream.onerror = () => status('stream interrupted; retrying');
+setInterval(() => {
+  const l = stats.frameLatencyMs; if (!l.length) return;
+  const sorted = [...l].sort((a, b) => a - b);
+  $('latency').textContent = `frame→screen median ${sorted[sorted.length >> 1].toFixed(1)} ms` +
+    (stats.resultsShownMs.length ? ` · results shown ${stats.resultsShownMs.at(-1).toFixed(0)} ms after the end` : '');
+}, 1000);
+
+// ---- the virtual puppet ----------------------------------------------------------
+const puppet = new VirtualPuppet();
+const refreshSliders = buildSliders($('sliders'), puppet, () => sendVirtual());
+let sending = false;
+async function sendVirtual() {
+  if (!$('virtual-on').checked || sending) return;
+  sending = true;
+  try { await api('/api/live/frames', { frames: [puppet.frame()] }); } catch (e) { stats.errors.push(e.message); }
+  sending = false;
+}
+setInterval(sendVirtual, 33);
+Object.assign(window.ps, {
+  puppet, live: () => stage.live.joints, lastFrame: () => lastFrame, player: () => ({ ...player, motion: undefined }),
+  screenOf: (j) => stage.screenOf(j),
+});  // a steady 30 Hz, as a still device would stream
+$('virtual-reset').addEventListener('click', () => { puppet.reset(); refreshSliders(); sendVirtual(); });
+$('virtual-on').addEventListener('change', () => { if ($('virtual-on').checked) api('/api/live/stop', {}); });
+
+// Drag a hand or foot (IK), or drag elsewhere to turn the view.
+const ends = { 5: ['l_arm', 1, 3], 6: ['r_arm', 2, 4], 11: ['l_leg', 7, 9], 12: ['r_leg', 8, 10] };
+let drag = null;
+const view = stage.renderer.domElement;
+view.addEventListener('pointerdown', (e) => {
+  const j = $('virtual-on').checked ? stage.pick(e, [5, 6, 11, 12]) : null;
+  drag = j === null ? { turn: true, x: e.clientX, y: e.clientY } : { joint: j };
+  view.setPointerCapture(e.pointerId);
+});
+view.addEventListener('pointermove', (e) => {
+  if (!drag) return;
+  if (drag.turn) {
+    stage.dirty = true;
+    stage.yaw -= (e.clientX - drag.x) * 0.01; stage.pitch = Math.max(-0.2, Math.min(1.2, stage.pitch + (e.clientY - drag.y) * 0.005));
+    drag.x = e.clientX; drag.y = e.clientY; return;
+  }
+  const target = stage.pointerOnPlane(e, drag.joint);
+  const J = stage.live.joints;
+  if (!target || !J) return;
+  const [limb, root, mid] = ends[drag.joint];
+  const p = (j) => new THREE.Vector3(J[3 * j], J[3 * j + 1], J[3 * j + 2]);
+  puppet.solve(limb, p(root), [p(root).distanceTo(p(mid)), p(mid).distanceTo(p(drag.joint))], target);
+  refreshSliders(); sendVirtual();
+});
+view.addEventListener('pointerup', () => { drag = null; });
+
+// ---- recording and queries -------------------------------------------------------
+let recording = null;  // {from_s, timer}
+let lastQuery = null;  // re-run when the metric, Jvh or limbs change
+
+function settings() {
+  const limbs = limbBoxes.filter((b) => b.checked).map((b) => b.value).join(',');
+  return { method: $('method').value, jvh: $('jvh').checked, limbs, top: 10 };
+}
+
+async function runQuery(query, endedAt) {
+  lastQuery = query;
+  const started = performance.now();
+  try {
+    const out = query.take !== undefined ? { results: await api('/api/query', { ...settings(), take: query.take }) }
+      : await api('/api/live/query', { ...settings(), from_s: query.from_s, to_s: query.to_s });
+    stats.lastQueryMs = performance.now() - started;
+    showResults(out.results, query.partial);
+    if (endedAt !== undefined) {
+      requestAnimationFrame(() => { stats.resultsShownMs.push(performance.now() - endedAt); });
+    }
+  } catch (e) {
+    stats.errors.push(e.message);
+    $('results-note').textContent = e.message;
+  }
+}
+
+function startRecording(from_s = lastFrame ? lastFrame.t : serverNow()) {
+  if (recording) return;
+  recording = { from_s };
+  $('record').classList.add('on'); $('record').textContent = '■ stop';
+  // Results refresh while the performance goes on: the last 3 s, every second.
+  recording.timer = setInterval(() => {
+    const now = lastFrame ? lastFrame.t : serverNow();
+    if (now - recording.from_s >= 1) runQuery({ from_s: Math.max(recording.from_s, now - 3), to_s: now, partial: true });
+  }, 1000);
+}
+
+function stopRecording() {
+  if (!recording) return;
+  const endedAt = performance.now();
+  clearInterval(recording.timer);
+  const query = { from_s: recording.from_s, to_s: lastFrame ? lastFrame.t : serverNow() };
+  recording = null;
+  $('record').classList.remove('on'); $('record').textContent = '● record';
+  return runQuery(query, endedAt);
+}
+$('record').addEventListener('click', () => (recording ? stopRecording() : startRecording()));
+
+// Auto: motion starts a recording, half a second of stillness ends it.
+let stillSince = null;
+function autoRecord(frame) {
+  if (!$('auto-record').checked) return;
+  if (motion > 0.6) { stillSince = null; if (!recording) startRecording(frame.t - 0.2); }
+  else if (recording) {
+    stillSince ??= frame.t;
+    if (frame.t - stillSince > 0.5) { stillSince = null; stopRecording(); }
+  }
+}
+
+for (const el of [$('method'), $('jvh'), ...limbBoxes]) {
+  el.addEventListener('change', () => { if (lastQuery && !recording) runQuery({ ...lastQuery, partial: false }); });
+}
+
+// Upload: the take plays into the live view as a device would stream it, recorded
+// from its first frame to its last; "query whole file" ranks the file itself.
+let fileTake = null;
+$('upload').addEventListener('change', async () => {
+  const file = $('upload').files[0];
+  if (!file) return;
+  fileTake = await file.text();
+  $('query-file').disabled = false;
+  $('virtual-on').checked = false;
+  try {
+    const play = await api('/api/live/play', { take: fileTake, name: file.name });
+    status(`playing ${file.name} (${play.duration_s.toFixed(1)} s)`);
+    if (recording) { clearInterval(recording.timer); recording = null; }
+    startRecording(play.start_s);
+    setTimeout(() => { stopRecording(); status(`played ${file.name}`); }, play.duration_s * 1000 + 100);
+  } catch (e) { status(e.message); stats.errors.push(e.message); }
+});
+$('query-file').addEventListener('click', () => fileTake && runQuery({ take: fileTake }, performance.now()));
+
+// ---- results and the chosen behaviour ----------------------------------------------
+const motions = new Map();  // behaviour id -> {fps, bones, frames}
+const getMotion = (id) => {
+  if (!motions.has(id)) motions.set(id, api(`/api/behaviors/${id}/joints`));
+  return motions.get(id);
+};
+let previews = [];
+const clipName = (path) => path.split('/').pop();
+const seconds = (frames, fps) => (frames / fps).toFixed(1);
+
+function showResults(results, partial) {
+  previews.forEach((p) => p.stop()); previews = [];
+  const list = $('results'); list.replaceChildren();
+  $('results-note').textContent = partial ? '(refreshing while you perform)' : `(${results.length}, ${stats.lastQueryMs.toFixed(0)} ms)`;
+  for (const hit of results) {
+    const li = document.createElement('li'); li.dataset.id = hit.id;
+    const canvas = document.createElement('canvas');
+    const line = (cls, text) => { const d = document.createElement('div'); d.className = cls; d.textContent = text; return d; };
+    li.append(canvas, line('rank', `#${hit.rank}  ${hit.score.toFixed(3)}`),
+      line('clip', `${clipName(hit.clip)}  ${seconds(hit.start_frame, hit.fps)}–${seconds(hit.end_frame, hit.fps)} s`),
+      line('desc', hit.description || '—'));
+    li.title = hit.description;
+    li.addEventListener('click', () => choose(hit));
+    if (stats.chosen === hit.id) li.classList.add('chosen');
+    list.append(li);
+    getMotion(hit.id).then((m) => previews.push(loopPreview(canvas, m))).catch((e) => stats.errors.push(e.message));
+  }
+  stats.results = results.length;
+}
+
+const player = { motion: null, frame: 0, playing: true, last: 0 };
+async function choose(hit) {
+  stats.chosen = hit.id;
+  document.querySelectorAll('#results li').forEach((li) => li.classList.toggle('chosen', Number(li.dataset.id) === hit.id));
+  player.motion = await getMotion(hit.id);
+  player.frame = 0; player.playing = true; player.shown = -1;
+  $('scrub').max = player.motion.frames.length - 1; $('scrub').disabled = false; $('play-pause').disabled = false;
+  $('play-pause').textContent = 'pause';
+  $('chosen-label').textContent = `#${hit.rank} ${clipName(hit.clip)} ${seconds(hit.start_frame, hit.fps)}–${seconds(hit.end_frame, hit.fps)} s: ${hit.description}`;
+  $('export').href = `/api/behaviors/${hit.id}/bvh`; $('export').classList.remove('disabled');
+  $('export').setAttribute('download', `behavior-${hit.id}.bvh`);
+}
+$('play-pause').addEventListener('click', () => {
+  player.playing = !player.playing; $('play-pause').textContent = player.playing ? 'pause' : 'play';
+});
+$('scrub').addEventListener('input', () => { player.frame = Number($('scrub').value); player.playing = false; $('play-pause').textContent = 'play'; });
+const tick = (now) => {
+  const m = player.motion;
+  if (m && m.frames.length) {
+    if (player.playing) { player.frame = (player.frame + Math.max(0, now - player.last) / 1000 * m.fps) % m.frames.length; $('scrub').value = Math.floor(player.frame); }
+    const f = Math.floor(player.frame);
+    if (f !== player.shown) { stage.chosen.set(m.frames[f]); player.shown = f; }
+    $('chosen-time').textContent = `${(f / m.fps).toFixed(2)} / ${(m.frames.length / m.fps).toFixed(2)} s`;
+  }
+  player.last = now;
+  requestAnimationFrame(tick);
+};
+requestAnimationFrame(tick);

@@ -1,0 +1,144 @@
+// The web page end to end in headless Chromium (playwright-core, Debian's chromium):
+// the page loads, the virtual puppet answers a slider and a drag, an uploaded take
+// plays into the live view, results appear and refresh, a result is chosen, played,
+// paused and scrubbed, and its BVH export parses with `puppetsearch info`.
+// Screenshots and the latency figures go to --out. Exit 77 (ctest: skipped) only
+// when Chromium or playwright-core is missing.
+import { spawn, spawnSync } from 'node:child_process';
+import { existsSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import path from 'node:path';
+import assert from 'node:assert/strict';
+
+const arg = (name) => { const i = process.argv.indexOf(name); return i > 0 ? process.argv[i + 1] : undefined; };
+const cli = arg('--cli'), makeTake = arg('--make-take'), data = arg('--data'), out = arg('--out');
+const chromiumPath = process.env.PUPPETSEARCH_CHROMIUM || '/usr/bin/chromium';
+if (!existsSync(chromiumPath)) { console.log(`SKIP: no Chromium at ${chromiumPath}`); process.exit(77); }
+let chromium;
+try {
+  const require = createRequire(path.join(path.dirname(new URL(import.meta.url).pathname), '..', 'package.json'));
+  ({ chromium } = require('playwright-core'));
+} catch { console.log('SKIP: playwright-core is not installed (run scripts/setup.sh)'); process.exit(77); }
+
+rmSync(out, { recursive: true, force: true });
+mkdirSync(out, { recursive: true });
+const run = (cmd, args) => {
+  const r = spawnSync(cmd, args, { encoding: 'utf8' });
+  assert.equal(r.status, 0, `${cmd} ${args.join(' ')}: ${r.stderr}`);
+  return r.stdout;
+};
+const db = path.join(out, 'index.db');
+run(cli, ['import', '--db', db, '-q', '--descriptions', path.join(data, 'cmu/index.tsv'), path.join(data, 'cmu/asf-amc/14')]);
+
+const server = spawn(cli, ['serve', '--db', db, '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
+const url = await new Promise((resolve, reject) => {
+  let text = '';
+  server.stdout.on('data', (chunk) => { text += chunk; const m = text.match(/http:\/\/\S+/); if (m) resolve(m[0]); });
+  server.on('exit', (code) => reject(new Error(`serve exited with ${code}`)));
+});
+const failures = [];
+let browser = null;
+try {
+  // A fresh profile folder each run (playwright passes it as --user-data-dir).
+  browser = await chromium.launchPersistentContext(path.join(out, 'profile'), {
+    executablePath: chromiumPath,
+    headless: true,
+    viewport: { width: 1280, height: 900 },
+    acceptDownloads: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync',
+      '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
+  });
+  const page = browser.pages()[0] ?? await browser.newPage();
+  page.on('pageerror', (e) => failures.push(`page error: ${e.message}`));
+  page.on('console', (m) => { if (m.type() === 'error') failures.push(`console: ${m.text()}`); });
+  const shot = (name) => page.screenshot({ path: path.join(out, `${name}.png`) });
+  const stats = () => page.evaluate(() => window.ps.stats);
+
+  // Loads, and the virtual puppet streams into the live view.
+  await page.goto(url);
+  await page.waitForFunction(() => document.getElementById('status').textContent.includes('behaviours'));
+  await page.waitForFunction(() => window.ps.stats.frames > 10);
+  await shot('1-loaded');
+
+  // A slider moves the live figure: the left hand rises above the left shoulder.
+  const handAboveShoulder = () => page.evaluate(() => { const j = window.ps.live(); return j[5 * 3 + 1] - j[1 * 3 + 1]; });
+  assert.ok(await handAboveShoulder() < 0, 'arms start down');
+  await page.locator('#dof-l_shoulder_abd').fill('80');
+  await page.waitForFunction(() => { const j = window.ps.live(); return j[16] - j[4] > 0.3; });
+  await shot('2-slider');
+
+  // Dragging the right hand up moves the right arm's angles (IK) and the figure.
+  const before = await page.evaluate(() => window.ps.puppet.angles.slice(4, 8));
+  const hand = await page.evaluate(() => window.ps.screenOf(6));
+  await page.mouse.move(hand.x, hand.y);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; k++) await page.mouse.move(hand.x - 4 * k, hand.y - 12 * k);
+  await page.mouse.up();
+  const after = await page.evaluate(() => window.ps.puppet.angles.slice(4, 8));
+  assert.ok(Math.abs(after[0] - before[0]) + Math.abs(after[1] - before[1]) > 10, `drag moved the arm: ${before} -> ${after}`);
+  await page.waitForFunction(() => { const j = window.ps.live(); return j[6 * 3 + 1] - j[2 * 3 + 1] > 0.1; });
+  await shot('3-drag');
+
+  // Upload a take made from one behaviour: it plays into the live view.
+  const behaviors = await page.evaluate(() => fetch('/api/behaviors').then((r) => r.json()));
+  const target = behaviors[9];
+  const takePath = path.join(out, 'performance.take.csv');
+  run(makeTake, [target.clip, String(target.start_frame), String(target.end_frame), takePath]);
+  await page.setInputFiles('#upload', takePath);
+  await page.waitForFunction(() => window.ps.lastFrame()?.source === 'take');
+  const pose1 = await page.evaluate(() => window.ps.live().slice());
+  await page.waitForTimeout(1500);
+  const pose2 = await page.evaluate(() => window.ps.live().slice());
+  assert.ok(pose1.some((v, k) => Math.abs(v - pose2[k]) > 0.05), 'the live view moves with the take');
+  // Results appear while the take still plays (the last seconds, every second).
+  await page.waitForFunction(() => document.querySelectorAll('#results li').length === 10);
+  await shot('4-playing');
+  // And the final results when it ends.
+  await page.waitForFunction(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });
+  await page.waitForTimeout(600);  // previews animate
+  const ids = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => Number(li.dataset.id)));
+  assert.equal(ids.length, 10);
+  assert.ok(ids.slice(0, 3).includes(target.id), `behaviour ${target.id} in the top 3 of ${ids}`);
+  await shot('5-results');
+
+  // Choose the first result: it plays beside the performance; pause and scrub.
+  await page.locator('#results li').first().click();
+  await page.waitForFunction(() => window.ps.stats.chosen !== null && window.ps.player().frame > 5);
+  await page.locator('#play-pause').click();
+  const paused = await page.evaluate(() => window.ps.player().frame);
+  await page.waitForTimeout(300);
+  assert.equal(await page.evaluate(() => window.ps.player().frame), paused, 'pause holds the frame');
+  await page.locator('#scrub').fill('20');
+  assert.equal(Math.floor(await page.evaluate(() => window.ps.player().frame)), 20);
+  await shot('6-chosen');
+
+  // Change the metric: the results are ranked again.
+  const shownBefore = (await stats()).resultsShownMs.length;
+  await page.locator('#method').selectOption('msm');
+  await page.waitForFunction((n) => window.ps.stats.lastQueryMs > 0 && document.getElementById('results-note').textContent.includes('ms'), shownBefore);
+
+  // Export BVH: it parses with the project's reader.
+  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#export').click()]);
+  const bvh = path.join(out, 'export.bvh');
+  await download.saveAs(bvh);
+  const infoOut = run(cli, ['info', bvh]);
+  assert.match(infoOut, /frames/i);
+
+  const s = await stats();
+  const sorted = [...s.frameLatencyMs].sort((a, b) => a - b);
+  const figures = {
+    frame_to_screen_ms: { median: sorted[sorted.length >> 1], p95: sorted[Math.floor(sorted.length * 0.95)], samples: sorted.length },
+    results_shown_after_end_ms: s.resultsShownMs,
+  };
+  writeFileSync(path.join(out, 'latency.json'), JSON.stringify(figures, null, 2));
+  console.log('latency', JSON.stringify(figures));
+  assert.deepEqual(s.errors.filter((e) => !e.includes('live frame')), [], 'no request failed');
+} catch (e) {
+  failures.push(e.stack || String(e));
+} finally {
+  if (browser) await browser.close();
+  server.kill('SIGTERM');
+}
+if (failures.length) { console.error(failures.join('\n')); process.exit(1); }
+console.log(`ok: screenshots in ${out}`);
