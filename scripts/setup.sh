@@ -8,6 +8,7 @@ packages=(
   libeigen3-dev libcli11-dev libfmt-dev nlohmann-json3-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   clang libclang-rt-14-dev
+  libcpp-httplib-dev nodejs chromium
 )
 
 missing=()
@@ -17,8 +18,7 @@ for package in "${packages[@]}"; do
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages present"
-  exit 0
-fi
+else
 
 echo "setup: installing ${missing[*]}"
 sudo=""
@@ -29,3 +29,19 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $sudo apt-get update -qq
 $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The web page's npm packages (three.js, bundled into the page by the build;
+# playwright-core for the browser test), pinned by web/package-lock.json. Debian's
+# npm only where node came without one.
+cd "$(dirname "$0")/../web"
+if [ ! -f node_modules/three/package.json ] || [ ! -f node_modules/playwright-core/package.json ] ||
+   [ package-lock.json -nt node_modules/.package-lock.json ]; then
+  if ! command -v npm >/dev/null; then
+    if [ "$(id -u)" -ne 0 ]; then sudo apt-get install -y -qq --no-install-recommends npm
+    else apt-get install -y -qq --no-install-recommends npm; fi
+  fi
+  npm ci --no-audit --no-fund
+else
+  echo "setup: web/node_modules up to date"
+fi

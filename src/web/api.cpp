@@ -24,6 +24,9 @@ constexpr int kBones[][2] = {{0, 13}, {0, 1}, {0, 2}, {1, 3}, {3, 5}, {2, 4},  {
 
 float rounded(float v) { return std::round(v * 1e4f) / 1e4f; }
 
+// Previews kept as JSON text (about 25 kB per second of motion).
+constexpr std::size_t kPreviewCacheSize = 256;
+
 json joint_names() {
   json names = json::array();
   for (int j = 0; j < kFeatureJointCount; ++j) names.push_back(std::string(feature_joint_name(j)));
@@ -101,7 +104,7 @@ Expected<std::vector<QueryHit>> query_take(WebServer::State& s, const Take& take
   }
   auto features = s.poser.take_joints(take, s.loaded.feature_fps);
   if (!features) return features.take_error();
-  std::lock_guard lock(s.index_mutex);
+  std::lock_guard lock(s.query_mutex);
   return run_query(s.loaded, *features, settings);
 }
 
@@ -183,12 +186,27 @@ void register_api(WebServer::State& state) {
   http.Get(R"(/api/behaviors/(\d{1,15})/joints)", [&s](const httplib::Request& req, httplib::Response& res) {
     const auto behavior = find_behavior(s, req.matches[1]);
     if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
-    std::lock_guard lock(s.index_mutex);
-    auto data = s.index.behavior_data(behavior->id);
-    if (!data) return send_error(res, data.error());
-    json out = joints_json(data->features, s.loaded.feature_fps);
-    out["behavior"] = behavior_json(*behavior);
-    send_json(res, out);
+    std::shared_ptr<const std::string> body;
+    {
+      std::lock_guard lock(s.index_mutex);
+      if (const auto it = s.previews.find(behavior->id); it != s.previews.end()) body = it->second;
+    }
+    if (!body) {
+      Expected<BehaviorData> data = Error{};
+      {
+        std::lock_guard lock(s.index_mutex);
+        data = s.index.behavior_data(behavior->id);
+      }
+      if (!data) return send_error(res, data.error());
+      std::string text = joints_json(data->features, s.loaded.feature_fps);
+      text.pop_back();  // '}': the behaviour goes in too
+      text += ",\"behavior\":" + behavior_json(*behavior).dump() + "}";
+      body = std::make_shared<const std::string>(std::move(text));
+      std::lock_guard lock(s.index_mutex);
+      if (s.previews.size() >= kPreviewCacheSize) s.previews.erase(s.previews.begin());
+      s.previews.emplace(behavior->id, body);
+    }
+    res.set_content(*body, "application/json");
   });
 
   // Only behaviours of the index, by id: no path ever comes from the request.
@@ -221,7 +239,7 @@ void register_api(WebServer::State& state) {
     if (!take) return send_error(res, take.error());
     auto joints = st.poser.take_joints(*take, st.loaded.feature_fps);
     if (!joints) return send_error(res, joints.error());
-    send_json(res, joints_json(*joints, st.loaded.feature_fps));
+    res.set_content(joints_json(*joints, st.loaded.feature_fps), "application/json");
   }));
 
   http.Post("/api/live/frames", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
@@ -315,14 +333,22 @@ void send_error(httplib::Response& response, const Error& error) {
   send_error(response, status, error.describe());
 }
 
-json joints_json(const FeatureMatrix& positions, double fps) {
-  json frames = json::array();
+std::string joints_json(const FeatureMatrix& positions, double fps) {
+  std::string out = fmt::format(R"({{"fps":{},"joints":{},"bones":{},"frames":[)", fps,
+                                joint_names().dump(), bones().dump());
+  auto sink = std::back_inserter(out);
   for (Eigen::Index f = 0; f < positions.rows(); ++f) {
-    json row = json::array();
-    for (Eigen::Index c = 0; c < positions.cols(); ++c) row.push_back(rounded(positions(f, c)));
-    frames.push_back(std::move(row));
+    out += f == 0 ? "[" : ",[";
+    for (Eigen::Index c = 0; c < positions.cols(); ++c) {
+      // Millimetres; "-0.000" written as "0.000".
+      const float v = std::round(positions(f, c) * 1000.0f) / 1000.0f;
+      if (c > 0) out += ',';
+      fmt::format_to(sink, "{:.3f}", v == 0.0f ? 0.0f : v);
+    }
+    out += ']';
   }
-  return {{"fps", fps}, {"joints", joint_names()}, {"bones", bones()}, {"frames", frames}};
+  out += "]}";
+  return out;
 }
 
 Expected<PoseToJoints> PoseToJoints::create(std::shared_ptr<const Skeleton> skeleton) {

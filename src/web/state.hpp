@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -42,8 +43,10 @@ struct WebServer::State {
   httplib::Server http;
   int port = 0;
 
-  std::mutex index_mutex;  // SQLite handle and the loaded models
+  std::mutex index_mutex;  // the SQLite handle and the preview cache
   Index index;
+  std::map<std::int64_t, std::shared_ptr<const std::string>> previews;  // behaviour id -> joints JSON
+  std::mutex query_mutex;  // queries, one at a time (they use the loaded models)
   LoadedIndex loaded;
   PoseToJoints poser;
 
@@ -62,7 +65,8 @@ void send_error(httplib::Response& response, const Error& error);
 void send_error(httplib::Response& response, int status, const std::string& message);
 void send_json(httplib::Response& response, const nlohmann::json& body);
 
-// frames x 42 joint positions as the API's {"fps", "joints", "bones", "frames"}.
-nlohmann::json joints_json(const FeatureMatrix& positions, double fps);
+// frames x 42 joint positions as the API's {"fps", "joints", "bones", "frames"}
+// (millimetre precision), written directly: previews are large and asked for often.
+std::string joints_json(const FeatureMatrix& positions, double fps);
 
 }  // namespace ps::web

@@ -52,20 +52,29 @@ try {
   const page = browser.pages()[0] ?? await browser.newPage();
   page.on('pageerror', (e) => failures.push(`page error: ${e.message}`));
   page.on('console', (m) => { if (m.type() === 'error') failures.push(`console: ${m.text()}`); });
+  // Polls from here: the page's CSP forbids the string evaluation waitForFunction uses.
+  const waitFor = async (fn, arg, { timeout = 20000 } = {}) => {
+    const end = Date.now() + timeout;
+    for (;;) {
+      if (await page.evaluate(fn, arg)) return;
+      if (Date.now() > end) throw new Error(`timed out waiting for ${fn}`);
+      await page.waitForTimeout(50);
+    }
+  };
   const shot = (name) => page.screenshot({ path: path.join(out, `${name}.png`) });
   const stats = () => page.evaluate(() => window.ps.stats);
 
   // Loads, and the virtual puppet streams into the live view.
   await page.goto(url);
-  await page.waitForFunction(() => document.getElementById('status').textContent.includes('behaviours'));
-  await page.waitForFunction(() => window.ps.stats.frames > 10);
+  await waitFor(() => document.getElementById('status').textContent.includes('behaviours'));
+  await waitFor(() => window.ps.stats.frames > 10);
   await shot('1-loaded');
 
   // A slider moves the live figure: the left hand rises above the left shoulder.
   const handAboveShoulder = () => page.evaluate(() => { const j = window.ps.live(); return j[5 * 3 + 1] - j[1 * 3 + 1]; });
   assert.ok(await handAboveShoulder() < 0, 'arms start down');
   await page.locator('#dof-l_shoulder_abd').fill('80');
-  await page.waitForFunction(() => { const j = window.ps.live(); return j[16] - j[4] > 0.3; });
+  await waitFor(() => { const j = window.ps.live(); return j[16] - j[4] > 0.3; });
   await shot('2-slider');
 
   // Dragging the right hand up moves the right arm's angles (IK) and the figure.
@@ -77,7 +86,7 @@ try {
   await page.mouse.up();
   const after = await page.evaluate(() => window.ps.puppet.angles.slice(4, 8));
   assert.ok(Math.abs(after[0] - before[0]) + Math.abs(after[1] - before[1]) > 10, `drag moved the arm: ${before} -> ${after}`);
-  await page.waitForFunction(() => { const j = window.ps.live(); return j[6 * 3 + 1] - j[2 * 3 + 1] > 0.1; });
+  await waitFor(() => { const j = window.ps.live(); return j[6 * 3 + 1] - j[2 * 3 + 1] > 0.1; });
   await shot('3-drag');
 
   // Upload a take made from one behaviour: it plays into the live view.
@@ -86,16 +95,16 @@ try {
   const takePath = path.join(out, 'performance.take.csv');
   run(makeTake, [target.clip, String(target.start_frame), String(target.end_frame), takePath]);
   await page.setInputFiles('#upload', takePath);
-  await page.waitForFunction(() => window.ps.lastFrame()?.source === 'take');
+  await waitFor(() => window.ps.lastFrame()?.source === 'take');
   const pose1 = await page.evaluate(() => window.ps.live().slice());
   await page.waitForTimeout(1500);
   const pose2 = await page.evaluate(() => window.ps.live().slice());
   assert.ok(pose1.some((v, k) => Math.abs(v - pose2[k]) > 0.05), 'the live view moves with the take');
   // Results appear while the take still plays (the last seconds, every second).
-  await page.waitForFunction(() => document.querySelectorAll('#results li').length === 10);
+  await waitFor(() => document.querySelectorAll('#results li').length === 10);
   await shot('4-playing');
   // And the final results when it ends.
-  await page.waitForFunction(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });
+  await waitFor(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });
   await page.waitForTimeout(600);  // previews animate
   const ids = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => Number(li.dataset.id)));
   assert.equal(ids.length, 10);
@@ -104,7 +113,7 @@ try {
 
   // Choose the first result: it plays beside the performance; pause and scrub.
   await page.locator('#results li').first().click();
-  await page.waitForFunction(() => window.ps.stats.chosen !== null && window.ps.player().frame > 5);
+  await waitFor(() => window.ps.stats.chosen !== null && window.ps.player().frame > 5);
   await page.locator('#play-pause').click();
   const paused = await page.evaluate(() => window.ps.player().frame);
   await page.waitForTimeout(300);
@@ -116,7 +125,7 @@ try {
   // Change the metric: the results are ranked again.
   const shownBefore = (await stats()).resultsShownMs.length;
   await page.locator('#method').selectOption('msm');
-  await page.waitForFunction((n) => window.ps.stats.lastQueryMs > 0 && document.getElementById('results-note').textContent.includes('ms'), shownBefore);
+  await waitFor((n) => window.ps.stats.lastQueryMs > 0 && document.getElementById('results-note').textContent.includes('ms'), shownBefore);
 
   // Export BVH: it parses with the project's reader.
   const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#export').click()]);
@@ -130,6 +139,7 @@ try {
   const figures = {
     frame_to_screen_ms: { median: sorted[sorted.length >> 1], p95: sorted[Math.floor(sorted.length * 0.95)], samples: sorted.length },
     results_shown_after_end_ms: s.resultsShownMs,
+    clock_sync_rtt_ms: s.clockRttMs,
   };
   writeFileSync(path.join(out, 'latency.json'), JSON.stringify(figures, null, 2));
   console.log('latency', JSON.stringify(figures));

@@ -25,9 +25,16 @@ const stats = { frames: 0, frameLatencyMs: [], resultsShownMs: [], lastQueryMs: 
 window.ps = { stats };
 
 const info = await api('/api/info');
-const clock = await (async () => {  // server host time = performance.now()/1000 + offset
-  const t0 = performance.now(); const i = await api('/api/info'); const t1 = performance.now();
-  return i.now_s - (t0 + t1) / 2000;
+// Server host time = performance.now()/1000 + clock, from the quickest of a few round
+// trips (its error is at most half that round trip), for frame-to-screen latency.
+const clock = await (async () => {
+  let best = { rtt: Infinity, offset: 0 };
+  for (let k = 0; k < 7; k++) {
+    const t0 = performance.now(); const i = await api('/api/info'); const t1 = performance.now();
+    if (t1 - t0 < best.rtt) best = { rtt: t1 - t0, offset: i.now_s - (t0 + t1) / 2000 };
+  }
+  stats.clockRttMs = best.rtt;
+  return best.offset;
 })();
 const serverNow = () => performance.now() / 1000 + clock;
 
