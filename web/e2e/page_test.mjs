@@ -91,7 +91,8 @@ try {
 
   // Upload a take made from one behaviour: it plays into the live view.
   const behaviors = await page.evaluate(() => fetch('/api/behaviors').then((r) => r.json()));
-  const target = behaviors[9];
+  // Long enough (4 to 6 s) for the results to refresh while it plays.
+  const target = behaviors.find((b) => b.duration_s >= 4 && b.duration_s <= 6);
   const takePath = path.join(out, 'performance.take.csv');
   run(makeTake, [target.clip, String(target.start_frame), String(target.end_frame), takePath]);
   await page.setInputFiles('#upload', takePath);
@@ -101,7 +102,8 @@ try {
   const pose2 = await page.evaluate(() => window.ps.live().slice());
   assert.ok(pose1.some((v, k) => Math.abs(v - pose2[k]) > 0.05), 'the live view moves with the take');
   // Results appear while the take still plays (the last seconds, every second).
-  await waitFor(() => document.querySelectorAll('#results li').length === 10);
+  await waitFor(() => document.querySelectorAll('#results li').length === 10 &&
+    window.ps.stats.partialQueries > 0 && window.ps.stats.resultsShownMs.length === 0);
   await shot('4-playing');
   // And the final results when it ends.
   await waitFor(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });

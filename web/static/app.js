@@ -137,6 +137,7 @@ async function runQuery(query, endedAt) {
       : await api('/api/live/query', { ...settings(), from_s: query.from_s, to_s: query.to_s });
     stats.lastQueryMs = performance.now() - started;
     showResults(out.results, query.partial);
+    if (query.partial) stats.partialQueries = (stats.partialQueries || 0) + 1;
     if (endedAt !== undefined) {
       requestAnimationFrame(() => { stats.resultsShownMs.push(performance.now() - endedAt); });
     }
@@ -204,8 +205,21 @@ $('query-file').addEventListener('click', () => fileTake && runQuery({ take: fil
 
 // ---- results and the chosen behaviour ----------------------------------------------
 const motions = new Map();  // behaviour id -> {fps, bones, frames}
+// At most two preview reads at a time, so that a query always finds a free
+// connection (the browser opens six per host and the live stream holds one).
+const waiting = [];
+let reading = 0;
+const nextRead = () => {
+  while (reading < 2 && waiting.length) {
+    const { id, resolve, reject } = waiting.shift();
+    reading++;
+    api(`/api/behaviors/${id}/joints`).then(resolve, reject).finally(() => { reading--; nextRead(); });
+  }
+};
 const getMotion = (id) => {
-  if (!motions.has(id)) motions.set(id, api(`/api/behaviors/${id}/joints`));
+  if (!motions.has(id)) {
+    motions.set(id, new Promise((resolve, reject) => { waiting.push({ id, resolve, reject }); nextRead(); }));
+  }
   return motions.get(id);
 };
 let previews = [];
