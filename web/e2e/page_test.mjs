@@ -129,6 +129,20 @@ try {
   await page.locator('#method').selectOption('msm');
   await waitFor((n) => window.ps.stats.lastQueryMs > 0 && document.getElementById('results-note').textContent.includes('ms'), shownBefore);
 
+  // Auto recording with the virtual puppet: waving an arm starts it, holding still
+  // ends it, and the results of that performance are shown.
+  const shownBeforeAuto = (await stats()).resultsShownMs.length;
+  await page.locator('#virtual-on').check();
+  await page.locator('#auto-record').check();
+  for (let k = 0; k < 16; k++) {
+    await page.locator('#dof-r_shoulder_abd').fill(String(k % 2 ? 80 : -40));
+    await page.locator('#dof-r_elbow_flex').fill(String(k % 2 ? 90 : 0));
+    await page.waitForTimeout(120);
+  }
+  await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownBeforeAuto, { timeout: 20000 });
+  await page.locator('#auto-record').uncheck();
+  await shot('7-auto-recorded');
+
   // Export BVH: it parses with the project's reader.
   const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#export').click()]);
   const bvh = path.join(out, 'export.bvh');
