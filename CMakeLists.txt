@@ -47,6 +47,8 @@ add_subdirectory(src/retrieval)
 add_subdirectory(src/index)
 add_subdirectory(src/app)
 add_subdirectory(src/eval)
+add_subdirectory(src/web)
+add_subdirectory(web)
 add_subdirectory(src/cli)
 add_subdirectory(firmware)
 
