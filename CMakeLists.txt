@@ -45,6 +45,7 @@ add_subdirectory(src/puppet)
 add_subdirectory(src/segment)
 add_subdirectory(src/retrieval)
 add_subdirectory(src/index)
+add_subdirectory(src/device)
 add_subdirectory(src/app)
 add_subdirectory(src/cli)
 
