@@ -138,8 +138,10 @@ Status Emulator::open_pty() {
   // A board's reset: bootloader chatter, then a delimiter and the HELLO.
   static constexpr char kBoot[] = "\r\nstk500v2 bootloader\r\n\x1b\x7f garbage";
   send(Frame(kBoot, kBoot + sizeof kBoot - 1));
+  // The board restarts: its numbers, its clock and the performance start again.
   sequence_ = 0;
   device_time_us_ = 0;
+  played_ = 0;
   streaming_ = options_.stream_at_start;
   send(Frame{0});
   send_hello();
