@@ -45,5 +45,8 @@ Run add_import_command(CLI::App& app);
 Run add_behaviors_command(CLI::App& app);
 Run add_stats_command(CLI::App& app);
 Run add_query_command(CLI::App& app);
+Run add_emulate_command(CLI::App& app);
+Run add_calibrate_command(CLI::App& app);
+Run add_record_command(CLI::App& app);
 
 }  // namespace ps::cli

@@ -115,6 +115,9 @@ int main(int argc, char** argv) {
   add(&ps::cli::add_behaviors_command);
   add(&ps::cli::add_stats_command);
   add(&ps::cli::add_query_command);
+  add(&ps::cli::add_emulate_command);
+  add(&ps::cli::add_calibrate_command);
+  add(&ps::cli::add_record_command);
 
   try {
     app.parse(argc, argv);

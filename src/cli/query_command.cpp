@@ -4,10 +4,13 @@
 #include <cstdio>
 #include <memory>
 
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "app/query.hpp"
 #include "cli/commands.hpp"
+#include "cli/device_live.hpp"
 #include "retrieval/settings.hpp"
 
 namespace ps::cli {
@@ -22,6 +25,8 @@ struct QueryArgs {
   bool json = false;
   QuerySettings settings;
   InputOptions input;
+  RecordSettings live;  // --device: record one performance and query it
+  std::string save;     // --save: keep that performance as a take file
 };
 
 }  // namespace
@@ -35,6 +40,15 @@ Run add_query_command(CLI::App& app) {
   auto* example = command->add_option("--example", args->example,
                                       "a motion clip (.bvh, .amc) to use as the query");
   take->excludes(example);
+  auto* device = command->add_option("--device", args->live.device,
+                                     "record one performance from the puppet on this serial port and "
+                                     "query it (with --calib; Enter to start and stop, or --auto)");
+  device->excludes(take)->excludes(example);
+  command->add_option("--calib", args->live.calib, "with --device: the calibration file");
+  command->add_flag("--stage", args->live.stage, "with --device: hold the orientation upright");
+  command->add_flag("--auto", args->live.automatic,
+                    "with --device: start when the puppet moves, stop after a second of stillness");
+  command->add_option("--save", args->save, "with --device: also write the performance to this take file");
   command->add_option("--range", args->range,
                       "with --example: frames START:END of the clip, 0-based, END exclusive");
   auto& s = args->settings;
@@ -62,8 +76,13 @@ Run add_query_command(CLI::App& app) {
   add_input_options(*command, args->input);
 
   return [args] {
-    if (args->take.empty() == args->example.empty()) {
-      return report(make_error(ErrorKind::usage, "give exactly one of --take FILE or --example FILE"));
+    const bool live = !args->live.device.empty();
+    if (live && args->live.calib.empty()) {
+      return report(make_error(ErrorKind::usage, "--device needs --calib FILE"));
+    }
+    if (args->take.empty() == args->example.empty() && !live) {
+      return report(make_error(ErrorKind::usage,
+                               "give exactly one of --take FILE, --example FILE or --device PORT"));
     }
     if (!args->range.empty() && args->example.empty()) {
       return report(make_error(ErrorKind::usage, "--range goes with --example"));
@@ -79,7 +98,17 @@ Run add_query_command(CLI::App& app) {
     if (!loaded) return report(loaded.error());
 
     Expected<FeatureMatrix> features = Error{};
-    if (!args->take.empty()) {
+    std::filesystem::path recorded;  // --device without --save: a temporary take, removed after
+    if (live) {
+      auto performance = record_performance(args->live);
+      if (!performance) return report(performance.error());
+      recorded = args->save.empty() ? std::filesystem::temp_directory_path() /
+                                          fmt::format("puppetsearch-query-{}.take.csv", ::getpid())
+                                    : std::filesystem::path(args->save);
+      if (auto written = write_take(*performance, recorded); !written) return report(written.error());
+      features = take_features(recorded, loaded->query_skeleton, loaded->feature_fps, nullptr);
+      if (args->save.empty()) std::filesystem::remove(recorded);
+    } else if (!args->take.empty()) {
       features = take_features(resolve_input(args->take), loaded->query_skeleton,
                                loaded->feature_fps, nullptr);
     } else {

@@ -153,8 +153,26 @@ void DeviceSession::on_packet(const DevicePacket& packet, Clock::time_point now)
     std::lock_guard lock(mutex_);
     ++status_.frames;
   }
+  chunk_.push_back(frame);
+}
+
+void DeviceSession::deliver_chunk() {
+  // Frames read together get the read's time less their device-clock distance to
+  // the last of them, so that host times increase from frame to frame.
+  if (chunk_.empty()) return;
+  const std::uint32_t last_us = chunk_.back().device_time_us;
+  for (DeviceFrame& f : chunk_) {
+    const std::uint32_t behind_us = last_us - f.device_time_us;  // wraps like the clock
+    if (behind_us < 1000000u) {
+      f.host_time -= std::chrono::microseconds(behind_us);
+      f.host_time_s = std::chrono::duration<double>(f.host_time - started_).count();
+    }
+  }
   std::lock_guard lock(callbacks_mutex_);
-  for (const auto& [id, callback] : frame_callbacks_) callback(frame);
+  for (const DeviceFrame& f : chunk_) {
+    for (const auto& [id, callback] : frame_callbacks_) callback(f);
+  }
+  chunk_.clear();
 }
 
 void DeviceSession::run() {
@@ -217,6 +235,7 @@ void DeviceSession::run() {
       const auto now = Clock::now();
       decoder_.feed(std::span(buffer.data(), *got),
                     [&](const DevicePacket& packet) { on_packet(packet, now); });
+      deliver_chunk();
       for (const auto& [type, rate] : pending_) {
         if (alive) alive = command(type, rate);
       }

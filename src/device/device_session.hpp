@@ -33,7 +33,8 @@ namespace ps {
 
 // One calibrated sample.
 struct DeviceFrame {
-  std::chrono::steady_clock::time_point host_time;  // when its bytes were read
+  // When it was read, less its device-clock distance to the last frame of the same read.
+  std::chrono::steady_clock::time_point host_time;
   double host_time_s = 0;                           // the same, seconds since start()
   std::uint32_t device_time_us = 0;
   std::uint16_t sequence = 0;
@@ -90,6 +91,7 @@ class DeviceSession {
   void publish(DeviceState state, std::string message);
   void on_packet(const DevicePacket& packet, std::chrono::steady_clock::time_point now);
   void sleep_for(std::chrono::milliseconds duration) const;
+  void deliver_chunk();
 
   SessionOptions options_;
   std::atomic<bool> running_{false};
@@ -107,6 +109,7 @@ class DeviceSession {
   std::uint16_t command_sequence_ = 0;
   std::chrono::steady_clock::time_point started_;
   std::vector<std::pair<std::uint8_t, std::uint16_t>> pending_;  // to send after a HELLO
+  std::vector<DeviceFrame> chunk_;  // decoded from one read, delivered together
 };
 
 }  // namespace ps

@@ -1,10 +1,19 @@
 // Helpers for the device tests: hand-made samples and byte streams.
 #pragma once
 
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <atomic>
 #include <cstdint>
+#include <filesystem>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "device/calibration.hpp"
+#include "device/emulator.hpp"
 #include "device/frame_decoder.hpp"
 
 namespace ps::test {
@@ -45,5 +54,27 @@ inline Calibration test_calibration() {
   c.device_id = 7;
   return c;
 }
+
+inline std::string temp_link(const char* name) {
+  return (std::filesystem::temp_directory_path() / (std::string(name) + std::to_string(::getpid()))).string();
+}
+
+// Runs an emulator on a thread for the life of the object.
+struct RunningEmulator {
+  std::unique_ptr<Emulator> emulator;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  explicit RunningEmulator(EmulatorOptions options) {
+    auto created = Emulator::create(std::move(options));
+    EXPECT_TRUE(created) << created.error().describe();
+    if (!created) return;
+    emulator = std::move(*created);
+    thread = std::thread([this] { (void)emulator->run(stop); });
+  }
+  ~RunningEmulator() {
+    stop = true;
+    if (thread.joinable()) thread.join();
+  }
+};
 
 }  // namespace ps::test

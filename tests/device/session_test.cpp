@@ -19,6 +19,9 @@
 #include "device/device_test_util.hpp"
 #include "device/emulator.hpp"
 
+using ps::test::RunningEmulator;
+using ps::test::temp_link;
+
 namespace ps {
 namespace {
 
@@ -37,28 +40,6 @@ Take moving_take() {
   }
   return take;
 }
-
-std::string temp_link(const char* name) {
-  return (std::filesystem::temp_directory_path() / (std::string(name) + std::to_string(::getpid()))).string();
-}
-
-// Runs an emulator on a thread for the life of the object.
-struct RunningEmulator {
-  std::unique_ptr<Emulator> emulator;
-  std::atomic<bool> stop{false};
-  std::thread thread;
-  explicit RunningEmulator(EmulatorOptions options) {
-    auto created = Emulator::create(std::move(options));
-    EXPECT_TRUE(created) << created.error().describe();
-    if (!created) return;
-    emulator = std::move(*created);
-    thread = std::thread([this] { (void)emulator->run(stop); });
-  }
-  ~RunningEmulator() {
-    stop = true;
-    if (thread.joinable()) thread.join();
-  }
-};
 
 // Collects what a session delivers.
 struct Collector {
