@@ -12,3 +12,10 @@ foreach(target bvh asf amc)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_${target} PRIVATE ps_io puppetsearch_warnings)
 endforeach()
+
+# The wire decoder (src/device): fuzz_frames.
+add_executable(fuzz_frames fuzz_frames.cpp)
+target_include_directories(fuzz_frames PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_options(fuzz_frames PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(fuzz_frames PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_frames PRIVATE ps_device puppetsearch_warnings)

@@ -119,8 +119,16 @@ Expected<Take> record_performance(const RecordSettings& s) {
                s.automatic ? "move the puppet to start; recording stops after a second of stillness"
                            : "press Enter to start recording");
   auto last_line = std::chrono::steady_clock::now();
+  auto last_frame = std::chrono::steady_clock::now();
   while (recorder.state() != Recorder::State::done) {
-    for (const DeviceFrame& f : device.frames()) {
+    const auto frames = device.frames();
+    if (!frames.empty()) last_frame = std::chrono::steady_clock::now();
+    if (recorder.state() == Recorder::State::recording &&
+        std::chrono::steady_clock::now() - last_frame > std::chrono::seconds(5)) {
+      std::fprintf(stderr, "no frames for 5 s: stopping the recording\n");
+      recorder.stop();
+    }
+    for (const DeviceFrame& f : frames) {
       const auto before = recorder.state();
       recorder.add(f);
       if (before == Recorder::State::waiting && recorder.state() == Recorder::State::recording) {

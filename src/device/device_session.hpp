@@ -81,7 +81,8 @@ class DeviceSession {
   void start();  // starts the reader thread
   void stop();   // sends STOP if connected, joins the thread
 
-  // Queues a command (PUPPET_CMD_*); sent when connected, else dropped.
+  // Queues a command (PUPPET_CMD_*): sent once the device has said HELLO; dropped if the
+  // port is lost before.
   void send(std::uint8_t command, std::uint16_t rate_hz = 0);
 
   DeviceStatus status() const;

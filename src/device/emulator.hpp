@@ -44,7 +44,7 @@ struct EmulatorOptions {
 
 struct EmulatorStats {
   std::uint64_t frames = 0;          // samples generated (sent or dropped)
-  std::uint64_t dropped = 0;         // samples not sent (fault injection or a full pty)
+  std::uint64_t dropped = 0;         // samples not sent (fault injection)
   std::uint64_t spoiled = 0;         // samples sent corrupted or after unterminated garbage
   std::uint64_t garbage_bursts = 0;
   std::uint64_t commands = 0;

@@ -3,6 +3,8 @@
 // performance; and their usage errors.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "cli/run_cli.hpp"
 #include "device/device_test_util.hpp"
 #include "io/motion_file.hpp"
@@ -135,6 +137,49 @@ TEST(DeviceCli, CalibrateAgainstTheEmulatorFindsItsCalibration) {
   EXPECT_EQ(r.err.find("did not move"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("saturated"), std::string::npos) << r.err;
   std::filesystem::remove(out);
+}
+
+}  // namespace
+}  // namespace ps
+
+namespace ps {
+namespace {
+
+// query --device: one performance recorded from the emulator (CMU 02_01's walk,
+// fitted onto the puppet) and ranked against an index of subject 2's clips.
+TEST(DeviceCli, QueryFromTheEmulatorRanksTheIndex) {
+  const auto dir = temp_file("query_index");
+  std::filesystem::create_directories(dir);
+  const std::string db = (dir / "index.db").string();
+  const CliRun import = run("import --db " + db + " " + test::cmu("asf-amc/02").string() + " -j 2");
+  ASSERT_EQ(import.status, 0) << import.err;
+  EmulatorOptions o;
+  o.take = walk_take();
+  o.calibration = test::test_calibration();
+  o.lead_in_s = 0.3;
+  o.link = temp_link("ps_query_");
+  RunningEmulator emu(o);
+  ASSERT_TRUE(emu.emulator);
+  const auto calib = dir / "calib.json";
+  const auto saved = dir / "performance.take.csv";
+  ASSERT_TRUE(write_calibration(o.calibration, calib));
+  const CliRun r = run("query --db " + db + " --device " + o.link + " --calib " + calib.string() +
+                       " --auto --json --top 3 --save " + saved.string() + " </dev/null");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto hits = nlohmann::json::parse(r.out);
+  ASSERT_EQ(hits.size(), 3u);
+  EXPECT_EQ(hits[0]["rank"], 1);
+  // The walk it was fitted from is among the best matches.
+  bool found = false;
+  for (const auto& hit : hits) found |= hit["clip"].get<std::string>().find("02_01.amc") != std::string::npos;
+  EXPECT_TRUE(found) << r.out;
+  auto take = read_take(saved);
+  ASSERT_TRUE(take) << take.error().describe();
+  EXPECT_GE(take->samples(), 115);
+  std::printf("query --device: top hit %s frames %d-%d (%s)\n", hits[0]["clip"].get<std::string>().c_str(),
+              hits[0]["start_frame"].get<int>(), hits[0]["end_frame"].get<int>(),
+              hits[0]["description"].get<std::string>().c_str());
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
