@@ -18,6 +18,12 @@ LiveDevice::LiveDevice(SessionOptions options)
     : port_(options.port), session_(std::make_unique<DeviceSession>(std::move(options))) {
   session_->subscribe([this](const DeviceFrame& f) { queue_.push(f); });
   session_->on_status([this](const DeviceStatus& s) {
+    // Count updates come every 250 ms while frames are lost: print one in 5 s.
+    const auto now = std::chrono::steady_clock::now();
+    const bool counts_only = s.state == last_state_ && s.message.find("frames dropped") != std::string::npos;
+    if (counts_only && now - last_counts_ < std::chrono::seconds(5)) return;
+    if (counts_only) last_counts_ = now;
+    last_state_ = s.state;
     std::lock_guard lock(mutex_);
     messages_.push_back(fmt::format("{}: {}", to_string(s.state), s.message));
   });

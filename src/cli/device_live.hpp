@@ -32,6 +32,8 @@ class LiveDevice {
   std::mutex mutex_;
   std::vector<std::string> messages_;
   bool live_line_ = false;
+  DeviceState last_state_ = DeviceState::stopped;         // the reader thread's
+  std::chrono::steady_clock::time_point last_counts_{};  // the reader thread's
   friend void live_line(LiveDevice& device, const std::string& text);
 };
 

@@ -163,10 +163,11 @@ void DeviceSession::deliver_chunk() {
   const std::uint32_t last_us = chunk_.back().device_time_us;
   for (DeviceFrame& f : chunk_) {
     const std::uint32_t behind_us = last_us - f.device_time_us;  // wraps like the clock
-    if (behind_us < 1000000u) {
-      f.host_time -= std::chrono::microseconds(behind_us);
-      f.host_time_s = std::chrono::duration<double>(f.host_time - started_).count();
-    }
+    if (behind_us < 1000000u) f.host_time -= std::chrono::microseconds(behind_us);
+    // A backlog read at once must not reach back before the frames already delivered.
+    f.host_time = std::max(f.host_time, last_host_time_);
+    last_host_time_ = f.host_time;
+    f.host_time_s = std::chrono::duration<double>(f.host_time - started_).count();
   }
   std::lock_guard lock(callbacks_mutex_);
   for (const DeviceFrame& f : chunk_) {

@@ -33,7 +33,8 @@ namespace ps {
 
 // One calibrated sample.
 struct DeviceFrame {
-  // When it was read, less its device-clock distance to the last frame of the same read.
+  // When it was read, less its device-clock distance to the last frame of the same read
+  // (never before the frame delivered before it).
   std::chrono::steady_clock::time_point host_time;
   double host_time_s = 0;                           // the same, seconds since start()
   std::uint32_t device_time_us = 0;
@@ -111,6 +112,7 @@ class DeviceSession {
   std::chrono::steady_clock::time_point started_;
   std::vector<std::pair<std::uint8_t, std::uint16_t>> pending_;  // to send after a HELLO
   std::vector<DeviceFrame> chunk_;  // decoded from one read, delivered together
+  std::chrono::steady_clock::time_point last_host_time_{};  // of the last frame delivered
 };
 
 }  // namespace ps
