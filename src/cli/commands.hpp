@@ -48,5 +48,8 @@ Run add_query_command(CLI::App& app);
 Run add_eval_command(CLI::App& app);
 Run add_bench_command(CLI::App& app);
 Run add_serve_command(CLI::App& app);
+Run add_emulate_command(CLI::App& app);
+Run add_calibrate_command(CLI::App& app);
+Run add_record_command(CLI::App& app);
 
 }  // namespace ps::cli

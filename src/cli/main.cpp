@@ -118,6 +118,9 @@ int main(int argc, char** argv) {
   add(&ps::cli::add_eval_command);
   add(&ps::cli::add_bench_command);
   add(&ps::cli::add_serve_command);
+  add(&ps::cli::add_emulate_command);
+  add(&ps::cli::add_calibrate_command);
+  add(&ps::cli::add_record_command);
 
   try {
     app.parse(argc, argv);

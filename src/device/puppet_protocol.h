@@ -20,9 +20,15 @@
  * Device to host:
  *   HELLO   after reset and in answer to IDENTIFY. The host trusts no SAMPLE before it.
  *   SAMPLE  one per sampling period while streaming.
- *   ACK     answers every command (status 0 = done).
+ *   ACK     answers every command: its sequence is the command's, its body the
+ *           command's type and a status (PUPPET_ACK_*; 0 = done). A sound packet of
+ *           an unknown type is answered with UNKNOWN_COMMAND.
  * Host to device:
  *   START, STOP (streaming), SET_RATE (u16 Hz, 1..PUPPET_MAX_RATE_HZ), IDENTIFY.
+ *   The host sends a 0x00 before each command so that it never joins leftover bytes.
+ *
+ * The quaternion is in the spec's world frame (+Y up): the firmware turns the
+ * BNO055's +Z-up output by the fixed Rx(-90 degrees).
  */
 #ifndef PUPPET_PROTOCOL_H
 #define PUPPET_PROTOCOL_H
