@@ -95,6 +95,21 @@ std::string eval_markdown(const EvalReport& report) {
       out += fmt::format("| {} | {} | {} |\n", hold_name(static_cast<PuppetHold>(h)), cell(0), cell(1));
     }
   }
+  if (const ConfigOutcome* best = best_config(report)) {
+    const auto c = static_cast<std::size_t>(best - report.configs.data());
+    std::map<std::string, std::pair<double, int>> by_format;
+    for (const auto& t : report.targets) {
+      auto& [sum, count] = by_format[t.format];
+      sum += t.ranks[c];
+      ++count;
+    }
+    if (by_format.size() > 1) {
+      out += "\nIts mean rank by the target's file format:\n\n| format | mean rank | targets |\n|---|---:|---:|\n";
+      for (const auto& [format, value] : by_format) {
+        out += fmt::format("| {} | {:.2f} | {} |\n", format, value.first / value.second, value.second);
+      }
+    }
+  }
   if (!report.skipped.empty()) {
     out += fmt::format("\n{} targets could not be performed:\n\n", report.skipped.size());
     for (const auto& s : report.skipped) out += "- " + s + "\n";
@@ -106,7 +121,7 @@ std::string eval_svg(const EvalReport& report) {
   // Share of targets ranked within the top k, k = 1..kMax, one line per configuration:
   // a colour per method, solid with Jvh, dashed without; auto-limb lines thinner.
   constexpr int kMax = 30;
-  constexpr double kWidth = 760, kHeight = 460, kLeft = 60, kRight = 250, kTop = 40, kBottom = 50;
+  constexpr double kWidth = 860, kHeight = 460, kLeft = 60, kRight = 330, kTop = 40, kBottom = 50;
   const double plot_w = kWidth - kLeft - kRight, plot_h = kHeight - kTop - kBottom;
   static constexpr std::array<std::string_view, 6> colours = {"#1f77b4", "#d62728", "#2ca02c",
                                                               "#9467bd", "#ff7f0e", "#8c564b"};

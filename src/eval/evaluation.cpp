@@ -141,6 +141,7 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
     outcome.behaviour = target;
     outcome.hold = performance->hold;
     outcome.moved_limbs = static_cast<int>(performance->moved_limbs.size());
+    outcome.format = std::filesystem::path(entry.clip).extension().string();
     const auto& target_hits = hits[static_cast<std::size_t>(target)];
     for (std::size_t c = 0; c < configs.size(); ++c) {
       RankOptions options;

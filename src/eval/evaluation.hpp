@@ -43,6 +43,7 @@ struct TargetOutcome {
   int behaviour = 0;  // into LoadedIndex::behaviors
   PuppetHold hold = PuppetHold::hand;
   int moved_limbs = 0;      // 0: the whole body
+  std::string format;       // the target's file extension: ".amc", ".bvh"
   std::vector<int> ranks;   // per config, 1-based
 };
 
