@@ -9,11 +9,11 @@ Expected<std::unique_ptr<Metric>> make_metric(std::string_view name,
   if (name == "sm-pca") return make_sm_pca_metric(settings);
   if (name == "msm") return make_msm_metric(settings);
   if (name == "dspm-pca") return make_dspm_pca_metric(settings);
-  if (name == "sm-gplvm" || name == "dspm-gplvm") {
-    return make_error(ErrorKind::unsupported, "metric '{}' (GP-LVM) is not implemented yet", name);
-  }
+  if (name == "sm-gplvm") return make_sm_gplvm_metric(settings);
+  if (name == "dspm-gplvm") return make_dspm_gplvm_metric(settings);
   return make_error(ErrorKind::usage,
-                    "unknown metric '{}' (expected dtw, sm-pca, msm or dspm-pca)", name);
+                    "unknown metric '{}' (expected dtw, sm-pca, msm, dspm-pca, sm-gplvm or "
+                    "dspm-gplvm)", name);
 }
 
 }  // namespace ps

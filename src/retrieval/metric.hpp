@@ -1,8 +1,10 @@
 // The metric interface: each metric (one file each: dtw.cpp, sm_pca.cpp, msm.cpp,
-// dspm_pca.cpp) prepares a query against a ModelSet once, then answers a cheap lower
+// dspm_pca.cpp; gplvm_metrics.cpp holds sm-gplvm and dspm-gplvm) prepares a query
+// against a ModelSet once, then answers a cheap lower
 // bound for every behaviour and the exact distance of one behaviour (with early
 // abandoning). rank() uses the bounds to skip behaviours that cannot enter the top N.
-// Distances are lower-is-better and 0 for identical motion.
+// Distances are lower-is-better, non-negative, and 0 for identical motion under the
+// PCA metrics and DTW (the GP-LVM ones are shifted log probabilities, see there).
 //
 // Weights (optional, 42 positive entries, one per feature dimension) turn every
 // Euclidean quantity into a weighted one, ||v||_w^2 = sum_i w_i v_i^2. For the subspace
@@ -40,14 +42,19 @@ class Metric {
   virtual std::string_view name() const = 0;
   // alpha of eq. 9 for this metric's distance unit.
   virtual double alpha() const = 0;
+  // Whether the set holds what this metric needs (the GP-LVM metrics need a model per
+  // behaviour); rank() calls it before prepare().
+  virtual Status check(const ModelSet& set) const {
+    static_cast<void>(set);
+    return ok();
+  }
   // `weights` is null or 42 positive finite entries (checked by rank()). The query and
   // the set must outlive the result.
   virtual std::unique_ptr<PreparedQuery> prepare(const RetrievalModel& query, const ModelSet& set,
                                                  const Eigen::VectorXf* weights) const = 0;
 };
 
-// A metric by its stable name (settings.hpp); usage error for an unknown name,
-// unsupported for the reserved GP-LVM names.
+// A metric by its stable name (settings.hpp); usage error for an unknown name.
 Expected<std::unique_ptr<Metric>> make_metric(std::string_view name,
                                               const RetrievalSettings& settings);
 
@@ -55,5 +62,7 @@ std::unique_ptr<Metric> make_dtw_metric(const RetrievalSettings& settings);
 std::unique_ptr<Metric> make_sm_pca_metric(const RetrievalSettings& settings);
 std::unique_ptr<Metric> make_msm_metric(const RetrievalSettings& settings);
 std::unique_ptr<Metric> make_dspm_pca_metric(const RetrievalSettings& settings);
+std::unique_ptr<Metric> make_sm_gplvm_metric(const RetrievalSettings& settings);
+std::unique_ptr<Metric> make_dspm_gplvm_metric(const RetrievalSettings& settings);
 
 }  // namespace ps

@@ -44,6 +44,15 @@ Status check_model(const RetrievalModel& model, std::string_view what) {
     return make_error(ErrorKind::usage, "{}: velocity histogram must have {} non-negative entries",
                       what, kFeatureDims);
   }
+  if (const auto& g = model.gplvm; g) {
+    const bool fits = g->means.cols() == kFeatureDims && g->points() >= 1 &&
+                      g->inv_two_var.size() == g->points() && g->log_norm.size() == g->points() &&
+                      g->means.allFinite() && g->inv_two_var.allFinite() && g->log_norm.allFinite();
+    if (!fits) {
+      return make_error(ErrorKind::usage, "{}: GP-LVM model must have {} x N means and N variances",
+                        what, kFeatureDims);
+    }
+  }
   return ok();
 }
 
@@ -100,6 +109,16 @@ Expected<ModelSet> ModelSet::build(std::vector<RetrievalModel> models,
                                   static_cast<int>(picks[static_cast<std::size_t>(b)].size()));
   }
   set.roots_ = set.histograms_.cwiseSqrt();
+  bool any_gplvm = false;
+  for (const RetrievalModel& m : models) {
+    if (!m.gplvm || m.gplvm->points() < 1) {
+      ++set.missing_gplvm_;
+      continue;
+    }
+    const double low = m.gplvm->log_norm.minCoeff();
+    set.min_gplvm_log_norm_ = any_gplvm ? std::min(set.min_gplvm_log_norm_, low) : low;
+    any_gplvm = true;
+  }
   set.sampled_.resize(set.sample_offsets_.back(), kFeatureDims);
   for (int b = 0; b < n; ++b) {
     int row = set.sample_offsets_[static_cast<std::size_t>(b)];

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -12,6 +13,7 @@
 #include "core/error.hpp"
 #include "features/body_features.hpp"
 #include "math/pca.hpp"
+#include "retrieval/gplvm.hpp"
 #include "retrieval/settings.hpp"
 
 namespace ps {
@@ -20,6 +22,9 @@ struct RetrievalModel {
   FeatureMatrix features;              // frames x 42, metres, at the index frame rate
   PcaModel pca;                        // at least the subspace dimensions used
   Eigen::VectorXf velocity_histogram;  // 42 (eq. 7)
+  // The behaviour's GP-LVM (eq. 5, 6), when the index has one; the GP-LVM metrics
+  // need it for every behaviour of a set (a query's is trained by the metric).
+  std::shared_ptr<const GplvmModel> gplvm;
 };
 
 // PCA with `components` components and the histogram of `features` (frames x 42).
@@ -45,6 +50,10 @@ class ModelSet {
   int samples() const { return samples_; }
   std::uint64_t seed() const { return seed_; }
   const RetrievalModel& model(int b) const { return models_[static_cast<std::size_t>(b)]; }
+  // How many behaviours have no GP-LVM model (0: the GP-LVM metrics can run).
+  int missing_gplvm() const { return missing_gplvm_; }
+  // The smallest D/2 log(2 pi sigma^2) of any behaviour's GP-LVM point (0 without).
+  double min_gplvm_log_norm() const { return min_gplvm_log_norm_; }
 
   // 42 x size*d: behaviour b's first d principal directions at columns [b*d, b*d+d)
   // (zero columns when it has fewer).
@@ -71,6 +80,8 @@ class ModelSet {
   FeatureMatrix sampled_;
   std::vector<int> sample_offsets_;
   std::vector<int> ranks_;
+  int missing_gplvm_ = 0;
+  double min_gplvm_log_norm_ = 0;
 };
 
 // Seed of behaviour b's draw, so each behaviour's K frames differ from the others'.

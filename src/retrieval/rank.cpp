@@ -68,6 +68,7 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   std::vector<Match> best;
   if (n == 0 || top == 0) return best;
 
+  if (auto usable = metric.check(set); !usable) return usable.take_error();
   const auto prepared = metric.prepare(query, set, weights);
   std::vector<double> bounds(static_cast<std::size_t>(n));
   prepared->lower_bounds(bounds);

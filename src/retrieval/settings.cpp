@@ -27,7 +27,11 @@ Status RetrievalSettings::validate() const {
     return make_error(ErrorKind::usage, "DTW band must be a positive fraction, got {}",
                       dtw_band);
   }
-  return ok();
+  if (!std::isfinite(gplvm_alpha) || gplvm_alpha <= 0) {
+    return make_error(ErrorKind::usage, "GP-LVM alpha must be positive and finite, got {}",
+                      gplvm_alpha);
+  }
+  return gplvm.validate();
 }
 
 std::span<const std::string_view> metric_names() {

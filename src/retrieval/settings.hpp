@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "core/error.hpp"
+#include "retrieval/gplvm.hpp"
 
 namespace ps {
 
@@ -43,13 +44,18 @@ struct RetrievalSettings {
   // DTW's Sakoe-Chiba band: half-width as a fraction of the longer sequence; 1 or
   // more means no band.
   double dtw_band = 0.1;
+  // GP-LVM training (gplvm.hpp): 2-D latent space, 50 training frames per behaviour.
+  GplvmSettings gplvm;
+  // eq. 9 for the GP-LVM distances, which are negative log probabilities in nats
+  // (shifted to be non-negative, gplvm_metrics.cpp), by the same rule as alpha:
+  // alpha * D_max^2 = 1 over the measured range of D.
+  double gplvm_alpha = 1e-4;
 
   // Usage error naming the first bad field.
   Status validate() const;
 };
 
-// Stable names: "dtw", "sm-pca", "msm", "dspm-pca"; "sm-gplvm" and "dspm-gplvm" are
-// reserved for the GP-LVM variants (make_metric reports them as unsupported).
+// Stable names: "dtw", "sm-pca", "msm", "dspm-pca", "sm-gplvm", "dspm-gplvm".
 std::span<const std::string_view> metric_names();
 
 }  // namespace ps

@@ -71,13 +71,8 @@ TEST(RetrievalSettings, Validation) {
 TEST(RetrievalMetric, NamesAndFactory) {
   for (std::string_view name : metric_names()) {
     auto metric = make_metric(name, {});
-    if (name.find("gplvm") != std::string_view::npos) {
-      ASSERT_FALSE(metric);
-      EXPECT_EQ(metric.error().kind, ErrorKind::unsupported);
-    } else {
-      ASSERT_TRUE(metric) << name;
-      EXPECT_EQ((*metric)->name(), name);
-    }
+    ASSERT_TRUE(metric) << name;
+    EXPECT_EQ((*metric)->name(), name);
   }
   auto unknown = make_metric("cosine", {});
   ASSERT_FALSE(unknown);
