@@ -14,6 +14,7 @@
 #include "features/feature_joints.hpp"
 #include "index/index.hpp"
 #include "io/read_options.hpp"
+#include "retrieval/gplvm.hpp"
 #include "segment/segment.hpp"
 
 namespace ps {
@@ -28,6 +29,12 @@ struct ImportSettings {
   SegmentSettings segmentation;
   ReadOptions read;
   const JointMapping* mapping = nullptr;
+  // Train a GP-LVM (retrieval/gplvm.hpp) for every behaviour that has none trained
+  // with these settings, after the files are stored, on the same number of workers.
+  bool gplvm = false;
+  GplvmSettings gplvm_settings;
+  // Called after each batch of models is stored: done, total, seconds since the start.
+  std::function<void(int, int, double)> gplvm_progress;
 };
 
 struct ImportProgress {
@@ -48,6 +55,8 @@ struct ImportReport {
   int behaviors = 0;     // behaviours written in this run
   std::int64_t frames = 0;
   double seconds = 0;
+  int gplvm_trained = 0;     // GP-LVM models trained and stored in this run
+  double gplvm_seconds = 0;  // wall time of that phase
   std::vector<Error> errors;
 };
 
@@ -67,6 +76,12 @@ Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
 
 // Content hash of a motion file (and, for AMC, its skeleton file).
 Expected<std::string> motion_file_hash(const std::filesystem::path& file, const ReadOptions& read);
+
+// Trains and stores the GP-LVM of every behaviour of `index` that has none trained
+// with `settings` (all of them in a fresh index; none when nothing changed), in
+// batches of one transaction each. Returns how many were trained.
+Expected<int> train_missing_gplvm(Index& index, const GplvmSettings& settings, int jobs,
+                                  const std::function<void(int, int, double)>& progress);
 
 Expected<ImportReport> run_import(const ImportSettings& settings,
                                   const std::function<void(const ImportProgress&)>& progress);

@@ -159,6 +159,16 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
   }
   stop = true;
   for (auto& thread : workers) thread.join();
+  if (!fatal && settings.gplvm) {
+    const auto phase = std::chrono::steady_clock::now();
+    auto trained = train_missing_gplvm(index, settings.gplvm_settings, jobs, settings.gplvm_progress);
+    if (!trained) {
+      fatal = trained.error();
+    } else {
+      report.gplvm_trained = *trained;
+      report.gplvm_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - phase).count();
+    }
+  }
   const auto closed = index.close();
   if (fatal || !closed) {
     if (settings.rebuild) {

@@ -43,13 +43,28 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
                  "PATH...`",
                  index.path().string(), 0, 0};
   }
+  // The GP-LVM models, whatever settings `import --gplvm` trained them with (the
+  // GP-LVM metrics refuse a set that lacks any, naming `import --gplvm`).
+  auto gplvm = index.gplvm_models("");
+  if (!gplvm) return gplvm.take_error();
   std::vector<RetrievalModel> models;
   models.reserve(behaviors->size());
   for (const auto& behavior : *behaviors) {
     auto data = index.behavior_data(behavior.id);
     if (!data) return data.take_error();
+    std::shared_ptr<const GplvmModel> latent;
+    if (const auto it = gplvm->find(behavior.id); it != gplvm->end()) {
+      auto model = build_gplvm_model(data->features, it->second);
+      if (!model) {
+        Error error = model.take_error();
+        error.message = fmt::format("behaviour {}: {}", behavior.id, error.message);
+        error.file = index.path().string();
+        return error;
+      }
+      latent = std::make_shared<const GplvmModel>(std::move(*model));
+    }
     models.push_back(RetrievalModel{std::move(data->features), std::move(data->pca),
-                                    std::move(data->velocity_histogram)});
+                                    std::move(data->velocity_histogram), std::move(latent)});
   }
   auto set = ModelSet::build(std::move(models), settings);
   if (!set) return set.take_error();

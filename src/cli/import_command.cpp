@@ -24,6 +24,8 @@ struct ImportArgs {
   std::string query_skeleton;
   InputOptions input;
   SegmentSettings segmentation;
+  bool gplvm = false;
+  GplvmSettings gplvm_settings;
 };
 
 std::string format_eta(double seconds) {
@@ -64,6 +66,15 @@ Run add_import_command(CLI::App& app) {
                       "PPCA segmentation: share of variance kept by the model")->capture_default_str();
   command->add_option("--segment-threshold", seg.peak_threshold,
                       "PPCA segmentation: peak threshold R on dH")->capture_default_str();
+  command->add_flag("--gplvm", args->gplvm,
+                    "also train a GP-LVM per behaviour for sm-gplvm and dspm-gplvm (only "
+                    "behaviours without one, or whose model has other settings)");
+  command->add_option("--gplvm-dims", args->gplvm_settings.latent_dims,
+                      "GP-LVM latent dimensions (the paper: 2, also tried 5)")
+      ->capture_default_str()->check(CLI::Range(1, 10));
+  command->add_option("--gplvm-frames", args->gplvm_settings.frames,
+                      "GP-LVM training frames per behaviour, evenly spaced")
+      ->capture_default_str()->check(CLI::Range(2, 2000));
   add_input_options(*command, args->input);
 
   return [args] {
@@ -80,6 +91,8 @@ Run add_import_command(CLI::App& app) {
     settings.feature_fps = args->fps;
     settings.segmentation = args->segmentation;
     settings.read = args->input.read_options();
+    settings.gplvm = args->gplvm;
+    settings.gplvm_settings = args->gplvm_settings;
 
     const bool tty = ::isatty(STDERR_FILENO) != 0 && !args->quiet;
     auto progress = [&](const ImportProgress& step) {
@@ -105,6 +118,17 @@ Run add_import_command(CLI::App& app) {
                      step.current.c_str(), step.message.c_str());
       }
     };
+    settings.gplvm_progress = [&](int done, int total, double elapsed_s) {
+      if (args->quiet) return;
+      if (tty) {
+        const double per_model = done > 0 ? elapsed_s / done : 0;
+        std::fprintf(stderr, "\r\033[KGP-LVM %d/%d behaviours  %.1f ms each  ETA %s", done, total,
+                     1000.0 * per_model, format_eta(per_model * (total - done)).c_str());
+        std::fflush(stderr);
+      } else {
+        std::fprintf(stderr, "[GP-LVM %d/%d] %.1f s\n", done, total, elapsed_s);
+      }
+    };
     auto result = run_import(settings, progress);
     if (tty) std::fprintf(stderr, "\n");
     if (!result) return report(result.error());
@@ -119,6 +143,10 @@ Run add_import_command(CLI::App& app) {
                  result->files, result->imported, result->behaviors,
                  static_cast<long long>(result->frames), result->skipped, result->failed,
                  result->seconds);
+    if (settings.gplvm) {
+      std::fprintf(stderr, "import: %d GP-LVM models trained in %.1f s\n", result->gplvm_trained,
+                   result->gplvm_seconds);
+    }
     if (result->failed > 0) return exit_code(result->errors.front().kind);
     return 0;
   };

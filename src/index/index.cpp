@@ -60,6 +60,20 @@ CREATE TABLE behavior_jvh (
 );
 )sql";
 
+// Added in schema version 2; version 1 files get it when opened for writing.
+constexpr const char* kGplvmSchema = R"sql(
+CREATE TABLE IF NOT EXISTS behavior_gplvm (
+  behavior_id INTEGER PRIMARY KEY REFERENCES behaviors(id) ON DELETE CASCADE,
+  settings    TEXT NOT NULL,        -- training settings; other settings mean retrain
+  points      INTEGER NOT NULL,     -- N training frames
+  latent_dims INTEGER NOT NULL,     -- q
+  frames      BLOB NOT NULL,        -- int32 x N: behaviour frames (at feature_fps) trained on
+  latent      BLOB NOT NULL,        -- float64 N x q, column-major
+  kernel      BLOB NOT NULL,        -- float64 x 4: rbf variance, inverse width, bias, noise
+  log_likelihood REAL NOT NULL      -- of equation 4 at the optimum
+);
+)sql";
+
 std::span<const std::byte> bytes_of(const float* data, Eigen::Index count) {
   return {reinterpret_cast<const std::byte*>(data), static_cast<std::size_t>(count) * sizeof(float)};
 }
@@ -103,6 +117,7 @@ Expected<Index> create_index(const std::filesystem::path& path, double feature_f
   };
   const auto created = sql::transaction(*db, [&]() -> Status {
     if (auto status = db->exec(kSchema); !status) return status;
+    if (auto status = db->exec(kGplvmSchema); !status) return status;
     auto insert = db->prepare("INSERT INTO meta(key, value) VALUES ('feature_fps', ?)");
     if (!insert) return insert.take_error();
     insert->bind(1, fmt::format("{}", feature_fps));
@@ -152,6 +167,15 @@ Expected<Index> Index::open(const std::filesystem::path& path, bool writable) {
                  path.string(), 0, 0};
   }
   if (auto status = configure(*db, writable); !status) return status.take_error();
+  if (writable && found_version < kIndexSchemaVersion) {
+    // Version 1 -> 2 only adds the GP-LVM table; readers of version 1 files see no
+    // GP-LVM models.
+    auto migrated = sql::transaction(*db, [&]() -> Status {
+      if (auto status = db->exec(kGplvmSchema); !status) return status;
+      return db->exec(fmt::format("PRAGMA user_version = {}", kIndexSchemaVersion));
+    });
+    if (!migrated) return migrated.take_error();
+  }
   Index index;
   auto fps_row = has_meta->step();
   if (!fps_row) return fps_row.take_error();

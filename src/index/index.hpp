@@ -12,16 +12,19 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "core/error.hpp"
 #include "features/body_features.hpp"
 #include "index/sqlite.hpp"
 #include "math/pca.hpp"
+#include "retrieval/gplvm.hpp"
 
 namespace ps {
 
-constexpr int kIndexSchemaVersion = 1;
+constexpr int kIndexSchemaVersion = 2;  // 2 added behavior_gplvm
 constexpr int kPcaComponentsStored = 10;
 
 struct ClipEntry {
@@ -91,6 +94,17 @@ class Index {
   Expected<BehaviorData> behavior_data(std::int64_t behavior_id) const;
   Expected<IndexStats> stats() const;
 
+  // GP-LVM models (behavior_gplvm). gplvm_models: behaviour id -> model trained with
+  // `settings_key`, or with any settings when it is empty (none for a version 1 file,
+  // which has no such table). Models of a
+  // behaviour go when the behaviour goes (a changed clip is re-imported whole).
+  Expected<std::unordered_map<std::int64_t, GplvmParams>> gplvm_models(const std::string& settings_key) const;
+  // Behaviours with no model trained with `settings_key`, in id order.
+  Expected<std::vector<std::int64_t>> behaviors_without_gplvm(const std::string& settings_key) const;
+  // Stores (replacing) models in one transaction.
+  Status put_gplvm(const std::vector<std::pair<std::int64_t, GplvmParams>>& models,
+                   const std::string& settings_key);
+
   // The skeleton puppet queries are retargeted to: the one set with
   // set_query_skeleton, else that of the most common subject's clips.
   Expected<std::optional<std::string>> query_skeleton_json() const;
@@ -103,6 +117,9 @@ class Index {
   sql::Database db_;
   double feature_fps_ = 30.0;
 };
+
+// The settings_key of GP-LVM models trained with `settings`.
+std::string gplvm_settings_key(const GplvmSettings& settings);
 
 // Creates a new empty index (feature rate fixed for its lifetime) at `path`,
 // failing if the file exists.

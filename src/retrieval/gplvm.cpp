@@ -17,6 +17,7 @@ namespace ps {
 namespace {
 
 constexpr int kKernelParams = 4;
+constexpr Eigen::Index kMaxFloorGap = 2;  // frames; see motion_noise_floor
 
 struct Kernel {
   double a, gamma, b, w;
@@ -51,8 +52,10 @@ Eigen::MatrixXd centred_rows(const Eigen::Ref<const FeatureMatrix>& features,
 double motion_noise_floor(const Eigen::Ref<const FeatureMatrix>& features, const std::vector<int>& frames) {
   const Eigen::Index rows = features.rows();
   if (frames.empty() || rows < 2) return 0.0;
-  const auto gap = std::max<Eigen::Index>(
-      1, std::lround(static_cast<double>(rows) / static_cast<double>(frames.size())));
+  // At most 2: a long behaviour's sparse training frames would otherwise make a
+  // tolerant (wide) model that outscores every specific one under SM.
+  const auto gap = std::clamp<Eigen::Index>(
+      std::lround(static_cast<double>(rows) / static_cast<double>(frames.size())), 1, kMaxFloorGap);
   if (gap >= rows) return 0.0;
   const Eigen::Index pairs = rows - gap;
   const double total = (features.bottomRows(pairs) - features.topRows(pairs)).cast<double>().squaredNorm();

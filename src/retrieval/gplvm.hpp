@@ -70,7 +70,7 @@ struct GplvmTrainReport {
 
 // Per-coordinate variance of a frame's offset from its nearest training frame, m^2:
 // with training frames g = rows / N apart, a frame lies at most g/2 frames from one,
-// so 1/4 of the mean over t of |x(t+g) - x(t)|^2 / 42.
+// so 1/4 of the mean over t of |x(t+g) - x(t)|^2 / 42, with g capped at 2 frames.
 double motion_noise_floor(const Eigen::Ref<const FeatureMatrix>& features, const std::vector<int>& frames);
 
 // N evenly spaced frame indices of [0, rows) (every frame when rows <= count).

@@ -138,8 +138,8 @@ TEST_F(QueryTest, CommandLineJsonContractAndErrors) {
                 " --method nope").status, 2);
   const CliRun gplvm = run("query --db " + db + " --example " + test::cmu("asf-amc/02/02_01.amc").string() +
                            " --method dspm-gplvm");
-  EXPECT_NE(gplvm.status, 0);
-  EXPECT_FALSE(gplvm.err.empty());
+  EXPECT_EQ(gplvm.status, 5);  // an index imported without --gplvm
+  EXPECT_NE(gplvm.err.find("re-import with --gplvm"), std::string::npos) << gplvm.err;
   // An index with no behaviours says what to do.
   ASSERT_TRUE(create_index(dir_ / "empty.db", 30.0));
   const CliRun empty = run("query --db " + (dir_ / "empty.db").string() + " --example " +
