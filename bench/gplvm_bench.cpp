@@ -4,7 +4,7 @@
 // iteration, so the mean is the mean over behaviours); BM_GplvmQuery ranks the whole
 // set for a query (a behaviour of the set, cycling), single thread, top 10. Setup
 // prints the range of the GP-LVM distances between distinct behaviours (for
-// gplvm_alpha, settings.hpp).
+// gplvm_alpha, settings.hpp) and how many behaviours rank themselves first.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -83,6 +83,18 @@ const ModelSet& gplvm_set() {
           if (m.index != q) all.push_back(m.distance);
         }
       }
+      // Self-retrieval: every behaviour queried by its own features, rank of itself.
+      int first = 0, top3 = 0;
+      for (int q = 0; q < built->size(); ++q) {
+        RankOptions options;
+        options.top_n = 3;
+        auto ranked = rank(built->model(q), *built, **metric, options);
+        if (!ranked || ranked->empty()) continue;
+        first += ranked->front().index == q;
+        for (const Match& m : *ranked) top3 += m.index == q;
+      }
+      std::fprintf(stderr, "%s self-retrieval: %d of %d first, %d in the top 3\n", std::string(name).c_str(),
+                   first, built->size(), top3);
       std::sort(all.begin(), all.end());
       if (!all.empty()) {
         std::fprintf(stderr, "%s distance between distinct behaviours: min %.1f median %.1f p95 %.1f max %.1f\n",

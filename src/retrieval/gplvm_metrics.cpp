@@ -87,13 +87,16 @@ class GplvmQuery final : public PreparedQuery {
   void lower_bounds(std::span<double> out) const override {
     // The forward error of a few query frames is at most the forward maximum.
     for (int b = 0; b < set_.size(); ++b) {
+      const auto& model = set_.model(b).gplvm;
       out[static_cast<std::size_t>(b)] =
-          max_gplvm_error(probe_, *set_.model(b).gplvm, weights_ptr(), shift_,
-                          std::numeric_limits<double>::infinity());
+          model ? max_gplvm_error(probe_, *model, weights_ptr(), shift_, std::numeric_limits<double>::infinity())
+                : 0.0;
     }
   }
 
   double distance(int b, double abandon_above) const override {
+    // check() refuses such a set; a caller that skipped it gets nothing ranked.
+    if (!set_.model(b).gplvm) return std::numeric_limits<double>::infinity();
     const double forward =
         max_gplvm_error(frames_, *set_.model(b).gplvm, weights_ptr(), shift_, abandon_above);
     if (!dual_ || forward > abandon_above) return forward;

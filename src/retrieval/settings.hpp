@@ -46,9 +46,13 @@ struct RetrievalSettings {
   double dtw_band = 0.1;
   // GP-LVM training (gplvm.hpp): 2-D latent space, 50 training frames per behaviour.
   GplvmSettings gplvm;
-  // eq. 9 for the GP-LVM distances, which are negative log probabilities in nats
-  // (shifted to be non-negative, gplvm_metrics.cpp), by the same rule as alpha:
-  // alpha * D_max^2 = 1 over the measured range of D.
+  // eq. 9 for the GP-LVM distances, negative log probabilities in nats shifted to be
+  // non-negative (gplvm_metrics.cpp). Their range is not [0, 2 m]-like: between
+  // distinct behaviours of the small database (bench/gplvm_bench.cpp) D runs from 148
+  // (median 4.9e3) to 1.9e6 nats, and a behaviour's own D is about 70-180. alpha's
+  // rule, alpha * D_max^2 = 1, would give 3e-13 and leave Jvh alone to rank; 1e-4
+  // (p_metric falls by e at D = 100 nats, a behaviour's distance to itself) lets Jvh
+  // reorder only near matches. Not tuned by evaluation.
   double gplvm_alpha = 1e-4;
 
   // Usage error naming the first bad field.
