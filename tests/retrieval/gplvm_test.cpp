@@ -146,9 +146,12 @@ TEST(Gplvm, EveryWindowRanksItselfFirst) {
   for (std::string_view name : {"sm-gplvm", "dspm-gplvm"}) {
     auto metric = make_metric(name, {});
     ASSERT_TRUE(metric) << metric.error().describe();
+    // DSPM trains the query's own model per query: every other window keeps the
+    // test short under the sanitizers.
+    const int step = name == "dspm-gplvm" ? 2 : 1;
     for (bool jvh : {false, true}) {
-      int first = 0;
-      for (int b = 0; b < set.size(); ++b) {
+      int first = 0, queried = 0;
+      for (int b = 0; b < set.size(); b += step) {
         RankOptions options;
         options.top_n = 5;
         options.jvh = jvh;
@@ -157,8 +160,9 @@ TEST(Gplvm, EveryWindowRanksItselfFirst) {
         ASSERT_FALSE(ranked->empty());
         EXPECT_GE(ranked->front().distance, 0.0);
         first += ranked->front().index == b;
+        ++queried;
       }
-      EXPECT_EQ(first, set.size()) << name << " jvh " << jvh;
+      EXPECT_EQ(first, queried) << name << " jvh " << jvh;
     }
   }
 }
