@@ -8,6 +8,7 @@ packages=(
   gcc-avr avr-libc simavr libsimavr-dev libelf-dev
   libeigen3-dev libcli11-dev libfmt-dev nlohmann-json3-dev libsqlite3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  liblbfgspp-dev
   clang libclang-rt-14-dev
   libcpp-httplib-dev nodejs chromium
 )

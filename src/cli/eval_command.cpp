@@ -25,8 +25,9 @@ struct EvalArgs {
 };
 
 Expected<std::vector<EvalConfig>> parse_methods(const std::string& text, bool auto_limbs,
-                                                const RetrievalSettings& retrieval) {
-  std::vector<EvalConfig> all = default_eval_configs(retrieval);
+                                                const RetrievalSettings& retrieval, const ModelSet& set) {
+  // Without --methods: what the index can answer; a named method must be answerable.
+  std::vector<EvalConfig> all = default_eval_configs(retrieval, text.empty() ? &set : nullptr);
   std::vector<EvalConfig> chosen;
   for (auto& config : all) {
     if (config.auto_limbs && !auto_limbs) continue;
@@ -86,13 +87,13 @@ Run add_eval_command(CLI::App& app) {
     EvalSettings& settings = args->settings;
     settings.mapping = *mapped;
     settings.read = args->input.read_options();
-    auto configs = parse_methods(args->methods, !args->no_auto_limbs, settings.retrieval);
-    if (!configs) return report(configs.error());
-    settings.configs = std::move(*configs);
     auto index = Index::open(args->db, false);
     if (!index) return report(index.error());
     auto loaded = load_index(*index, settings.retrieval);
     if (!loaded) return report(loaded.error());
+    auto configs = parse_methods(args->methods, !args->no_auto_limbs, settings.retrieval, *loaded->set);
+    if (!configs) return report(configs.error());
+    settings.configs = std::move(*configs);
     const bool terminal = ::isatty(STDERR_FILENO) != 0;
     auto progress = [terminal](int done, int total) {
       if (terminal) {

@@ -132,7 +132,8 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   };
   std::vector<Config> configs;
   for (const auto name : metric_names()) {
-    if (!make_metric(name, settings.retrieval)) continue;
+    auto available = make_metric(name, settings.retrieval);
+    if (!available || !(*available)->check(*set)) continue;  // e.g. no GP-LVM models
     for (const bool jvh : {false, true}) configs.push_back({std::string(name), jvh, false});
   }
   configs.push_back({"dspm-pca", false, true});
@@ -146,7 +147,9 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     auto metric = make_metric(config.method, retrieval);
     if (!metric) return metric.take_error();
     std::optional<double> baseline;
-    if (settings.baseline) {
+    // The plain implementations cover the PCA metrics and DTW (retrieval/reference.hpp).
+    const bool has_reference = config.method.find("gplvm") == std::string::npos;
+    if (settings.baseline && has_reference) {
       std::vector<double> times;
       const auto budget_start = Clock::now();
       for (int q = 0; q < settings.queries; ++q) {

@@ -66,11 +66,12 @@ std::string EvalConfig::label() const {
   return method + (jvh ? "+jvh" : "") + (auto_limbs ? " (auto limbs)" : "");
 }
 
-std::vector<EvalConfig> default_eval_configs(const RetrievalSettings& settings) {
+std::vector<EvalConfig> default_eval_configs(const RetrievalSettings& settings, const ModelSet* set) {
   std::vector<EvalConfig> configs;
   for (const auto auto_limbs : {false, true}) {
     for (const auto name : metric_names()) {
-      if (!make_metric(name, settings)) continue;  // not available in this build
+      auto metric = make_metric(name, settings);
+      if (!metric || (set != nullptr && !(*metric)->check(*set))) continue;  // not available here
       for (const bool jvh : {false, true}) configs.push_back({std::string(name), jvh, auto_limbs});
     }
   }
@@ -84,7 +85,7 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
     return make_error(ErrorKind::usage, "the index has no human skeleton to retarget takes to");
   }
   const std::vector<EvalConfig> configs =
-      settings.configs.empty() ? default_eval_configs(settings.retrieval) : settings.configs;
+      settings.configs.empty() ? default_eval_configs(settings.retrieval, index.set.get()) : settings.configs;
   std::vector<std::unique_ptr<Metric>> metrics;
   for (const auto& config : configs) {
     auto metric = make_metric(config.method, settings.retrieval);

@@ -25,9 +25,10 @@ struct EvalConfig {
   std::string label() const;  // "dspm-pca+jvh", "msm (auto limbs)"
 };
 
-// Every metric make_metric supports, with and without Jvh, with every limb weighing 1
-// and with --limbs auto.
-std::vector<EvalConfig> default_eval_configs(const RetrievalSettings& settings);
+// Every metric make_metric supports (and, given a set, that the set has the models
+// for: the GP-LVM ones need `import --gplvm`), with and without Jvh, with every limb
+// weighing 1 and with --limbs auto.
+std::vector<EvalConfig> default_eval_configs(const RetrievalSettings& settings, const ModelSet* set = nullptr);
 
 struct EvalSettings {
   std::vector<EvalConfig> configs;  // empty: default_eval_configs
