@@ -43,7 +43,7 @@ if(TARGET puppet_firmware AND PkgConfig_FOUND)
     add_executable(ps_firmware_tests ${firmware_sources})
     target_include_directories(ps_firmware_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}" "${PROJECT_SOURCE_DIR}/src")
     target_include_directories(ps_firmware_tests SYSTEM PRIVATE ${SIMAVR_INCLUDE_DIRS})
-    target_link_libraries(ps_firmware_tests PRIVATE PkgConfig::SIMAVR elf GTest::gtest_main puppetsearch_warnings)
+    target_link_libraries(ps_firmware_tests PRIVATE ps_device PkgConfig::SIMAVR elf GTest::gtest_main puppetsearch_warnings)
     target_compile_definitions(ps_firmware_tests PRIVATE
       PUPPET_FIRMWARE_ELF="$<TARGET_PROPERTY:puppet_firmware,ELF_FILE>")
     add_dependencies(ps_firmware_tests puppet_firmware)

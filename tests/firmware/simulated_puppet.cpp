@@ -99,24 +99,19 @@ struct SimulatedPuppet::Sim {
 struct SimCallbacks {
   static void uart_output(avr_irq_t*, uint32_t value, void* param) {
     auto* self = static_cast<SimulatedPuppet*>(param);
-    auto byte = static_cast<uint8_t>(value);
-    if (byte != 0) {
-      self->frame_.push_back(byte);
-      return;
-    }
-    if (self->frame_.empty()) return;  // a lone delimiter: the firmware's resync byte
-    Packet packet;
-    packet.bytes.resize(PUPPET_MAX_PACKET);
-    size_t n = puppet_cobs_decode(self->frame_.data(), self->frame_.size(),
-                                  packet.bytes.data(), packet.bytes.size());
-    self->frame_.clear();
-    if (n == 0 || !puppet_packet_ok(packet.bytes.data(), n)) {
-      ++self->bad_frames_;
-      return;
-    }
-    packet.bytes.resize(n);
-    packet.time_s = self->now_s();
-    self->packets_.push_back(std::move(packet));
+    // Decoded by the host library's own decoder, as the host driver does.
+    const auto byte = static_cast<uint8_t>(value);
+    self->decoder_.feed(std::span<const uint8_t>(&byte, 1), [self](const ps::DevicePacket& p) {
+      Packet packet;
+      packet.bytes.resize(PUPPET_HEADER + p.body_length + PUPPET_CRC);
+      puppet_put_header(packet.bytes.data(), p.type, p.sequence);
+      std::copy_n(p.body.begin(), p.body_length, packet.bytes.begin() + PUPPET_HEADER);
+      const size_t length = PUPPET_HEADER + p.body_length;
+      puppet_put_u16(packet.bytes.data() + length, puppet_crc16(packet.bytes.data(), length));
+      packet.time_s = self->now_s();
+      self->packets_.push_back(std::move(packet));
+    });
+    self->bad_frames_ = static_cast<int>(self->decoder_.stats().bad_frames);
   }
 
   static avr_cycle_count_t feed_rx(avr_t*, avr_cycle_count_t when, void* param) {
@@ -314,6 +309,13 @@ void SimulatedPuppet::send_bytes(const std::vector<uint8_t>& bytes) {
 
 void SimulatedPuppet::send_command(uint8_t type, uint16_t sequence,
                                    const std::vector<uint8_t>& body) {
+  // Well-formed commands go through the host library's encoder, as the driver sends them.
+  if (puppet_body_length(type) == static_cast<int>(body.size()) && type >= PUPPET_CMD_START) {
+    const std::uint16_t rate = body.size() == 2 ? puppet_get_u16(body.data()) : 0;
+    const ps::Frame frame = ps::encode_command(type, sequence, rate);
+    send_bytes(std::vector<uint8_t>(frame.begin(), frame.end()));
+    return;
+  }
   std::vector<uint8_t> packet(PUPPET_HEADER + body.size() + PUPPET_CRC);
   puppet_put_header(packet.data(), type, sequence);
   std::copy(body.begin(), body.end(), packet.begin() + PUPPET_HEADER);

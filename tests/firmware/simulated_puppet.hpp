@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "device/frame_decoder.hpp"
+#include "device/packets.hpp"
 #include "device/puppet_protocol.h"
 
 namespace puppetsearch::firmware_test {
@@ -83,7 +85,7 @@ class SimulatedPuppet {
  private:
   struct Sim;
   std::unique_ptr<Sim> sim_;
-  std::vector<uint8_t> frame_;
+  ps::FrameDecoder decoder_;
   std::vector<Packet> packets_;
   int bad_frames_ = 0;
   friend struct SimCallbacks;
