@@ -66,6 +66,11 @@ if(TARGET ps_web_tests)
              --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_web_make_take>"
              --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-e2e")
     set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240)
+    # The page with the emulated puppet attached (serve --device): web/e2e/device_test.mjs.
+    add_test(NAME web_device_e2e COMMAND "${NODE_PROGRAM}" "${PROJECT_SOURCE_DIR}/web/e2e/device_test.mjs"
+             --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_web_make_take>"
+             --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-device-e2e")
+    set_tests_properties(web_device_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
   endif()
 endif()
 puppetsearch_tests(device ps_device ps_io nlohmann_json::nlohmann_json)

@@ -2,12 +2,14 @@
 #include <csignal>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include <pthread.h>
 #include <unistd.h>
 
 #include "cli/commands.hpp"
+#include "device/calibration.hpp"
 #include "web/server.hpp"
 
 namespace ps::cli {
@@ -20,6 +22,8 @@ struct ServeArgs {
   std::string host = "127.0.0.1";
   int port = 8080;
   std::size_t max_upload_mb = 16;
+  std::string device;  // serial port of a puppet (or the emulator's --link path)
+  std::string calib;   // its calibration file
 };
 
 bool is_loopback(const std::string& host) {
@@ -51,8 +55,22 @@ Run add_serve_command(CLI::App& app) {
   command->add_option("--max-upload-mb", args->max_upload_mb,
                       "largest request body, in MiB; larger ones get 413")
       ->capture_default_str()->check(CLI::Range(1, 1024));
+  command->add_option("--device", args->device,
+                      "a puppet's serial port (e.g. /dev/ttyACM0, or `puppetsearch emulate --link`'s "
+                      "path): its frames feed the live view; needs --calib. Reconnects by itself");
+  command->add_option("--calib", args->calib, "with --device: the puppet's calibration file (`puppetsearch calibrate`)");
 
   return [args] {
+    if (args->device.empty() != args->calib.empty()) {
+      return report(make_error(ErrorKind::usage, "{}",
+                               args->device.empty() ? "--calib goes with --device PORT" : "--device needs --calib FILE"));
+    }
+    std::optional<Calibration> calibration;
+    if (!args->calib.empty()) {
+      auto read = read_calibration(resolve_input(args->calib));
+      if (!read) return report(read.error());
+      calibration = std::move(*read);
+    }
     web::ServeOptions options;
     options.db = args->db;
     options.static_dir = args->web.empty() ? default_web_dir() : std::filesystem::path(args->web);
@@ -75,6 +93,11 @@ Run add_serve_command(CLI::App& app) {
     auto server = web::WebServer::create(options);
     if (!server) return report(server.error());
     if (auto bound = (*server)->bind(); !bound) return report(bound.error());
+    if (calibration) {
+      // Started before serving, so the page's first look at /api/device sees it connecting.
+      (*server)->attach_device(SessionOptions{.port = args->device, .calibration = std::move(*calibration)});
+      std::printf("puppetsearch: live frames from the puppet on %s\n", args->device.c_str());
+    }
     std::printf("puppetsearch: serving %s on %s\n", args->db.c_str(), (*server)->url().c_str());
     std::fflush(stdout);
     web::WebServer* running = server->get();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include <fmt/format.h>
 
@@ -151,6 +152,27 @@ Expected<PuppetPose> pose_from_json(const json& item) {
   return pose;
 }
 
+// The attached puppet's session for the page's status line.
+json device_json(const WebServer::State& s) {
+  if (!s.device) return {{"attached", false}, {"state", "none"}, {"message", "no device (serve --device PORT --calib FILE)"}};
+  const DeviceStatus st = s.device->status();
+  json hello = nullptr;
+  if (st.hello) {
+    const auto& h = *st.hello;
+    hello = {{"name", std::string(h.name, strnlen(h.name, sizeof h.name))},
+             {"id", h.device_id},
+             {"firmware", fmt::format("{}.{}.{}", h.firmware_version[0], h.firmware_version[1], h.firmware_version[2])},
+             {"protocol", h.protocol_version},
+             {"rate_hz", h.rate_hz},
+             {"imu", (h.flags & PUPPET_FLAG_IMU_PRESENT) != 0}};
+  }
+  return {{"attached", true},          {"port", s.device_port},
+          {"state", to_string(st.state)}, {"message", st.message},
+          {"hello", hello},            {"frames", st.frames},
+          {"dropped", st.decoder.dropped_frames}, {"bad_frames", st.decoder.bad_frames},
+          {"untrusted", st.untrusted}, {"reconnects", st.reconnects}};
+}
+
 template <class F>
 httplib::Server::Handler with_body(WebServer::State& s, F handler) {
   return [&s, handler](const httplib::Request& req, httplib::Response& res) {
@@ -175,6 +197,12 @@ void register_api(WebServer::State& state) {
                     {"methods", methods}, {"limbs", limbs}, {"joints", joint_names()},
                     {"bones", bones()}, {"max_upload_bytes", s.options.max_upload_bytes},
                     {"live_rate_hz", s.options.live_rate_hz}, {"now_s", host_now_s()}});
+  });
+
+  http.Get("/api/device", [&s](const httplib::Request&, httplib::Response& res) {
+    res.set_header("Cache-Control", "no-store");
+    // The name and message carry the device's own bytes: never let them break the JSON.
+    res.set_content(device_json(s).dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
   });
 
   http.Get("/api/behaviors", [&s](const httplib::Request&, httplib::Response& res) {

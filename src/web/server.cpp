@@ -90,6 +90,20 @@ WebServer::~WebServer() {
   state_->player.stop();
 }
 
+void WebServer::attach_device(SessionOptions options) {
+  auto& s = *state_;
+  s.device_port = options.port;
+  s.device = std::make_unique<DeviceSession>(std::move(options));
+  LiveHub& hub = s.hub;
+  // On the session's reader thread: only the push. host_time is on the steady clock,
+  // the clock of host_now_s().
+  s.device->subscribe([&hub](const DeviceFrame& f) {
+    hub.push(PuppetFrame{0, std::chrono::duration<double>(f.host_time.time_since_epoch()).count(), "device",
+                         f.pose});
+  });
+  s.device->start();
+}
+
 Expected<std::unique_ptr<WebServer>> WebServer::create(const ServeOptions& given) {
   ServeOptions options = given;
   if (options.token.empty()) options.token = make_token();
@@ -170,6 +184,7 @@ Status WebServer::run() {
 void WebServer::stop() {
   state_->hub.close();
   state_->http.stop();
+  if (state_->device) state_->device->stop();
 }
 
 }  // namespace ps::web

@@ -1,6 +1,7 @@
 // `puppetsearch serve`: the local web UI's HTTP server (cpp-httplib). It serves the
 // page's static folder and the JSON API of docs/api.md over one loaded index, and
-// carries the live puppet frames (live.hpp) to the page as server-sent events.
+// carries the live puppet frames (live.hpp) to the page as server-sent events. A
+// puppet on a serial port (attach_device) is one more source of those frames.
 //
 // Checks on every request (security.hpp): the Host header must be the server's own;
 // POST requests must come from the page's own origin, carry JSON and the per-launch
@@ -14,6 +15,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "device/device_session.hpp"
 #include "web/live.hpp"
 
 namespace ps::web {
@@ -45,6 +47,12 @@ class WebServer {
   const std::string& token() const;
   // Every live source pushes its frames here (a device session's subscriber too).
   LiveHub& live();
+
+  // Connects a puppet: a DeviceSession on options.port whose calibrated frames enter
+  // the live stream (source "device") and whose state GET /api/device reports. The
+  // session starts now, reconnects by itself, and stops with stop() or the server.
+  // Call once, before run().
+  void attach_device(SessionOptions options);
 
   // Serves until stop() (from another thread or a signal handler's thread).
   Status run();

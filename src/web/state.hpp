@@ -52,6 +52,8 @@ struct WebServer::State {
 
   LiveHub hub;
   TakePlayer player{hub};
+  std::unique_ptr<DeviceSession> device;  // attach_device's; null without a puppet
+  std::string device_port;
 
   State(ServeOptions o, Index i, LoadedIndex l, PoseToJoints p)
       : options(std::move(o)), index(std::move(i)), loaded(std::move(l)), poser(std::move(p)) {}

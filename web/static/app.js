@@ -76,6 +76,28 @@ setInterval(() => {
     (stats.resultsShownMs.length ? ` · results shown ${stats.resultsShownMs.at(-1).toFixed(0)} ms after the end` : '');
 }, 1000);
 
+// ---- the puppet's connection ---------------------------------------------------------
+// With a device attached (serve --device) its frames are the live view, so the
+// virtual puppet starts off; the badge shows the session's state and counts.
+async function showDevice() {
+  try {
+    const d = await api('/api/device');
+    stats.device = d;
+    const badge = $('device');
+    badge.hidden = !d.attached;
+    if (!d.attached) return d;
+    badge.className = `badge ${d.state}`;
+    const who = d.hello ? `${d.hello.name} ${d.hello.firmware}` : d.port;
+    badge.textContent = `puppet ${d.state}: ${who} · ${d.frames} frames` +
+      (d.dropped || d.bad_frames ? ` · ${d.dropped} dropped, ${d.bad_frames} bad` : '') +
+      (d.reconnects ? ` · ${d.reconnects} reconnects` : '');
+    badge.title = d.message;
+    return d;
+  } catch (e) { stats.errors.push(e.message); return null; }
+}
+if ((await showDevice())?.attached) $('virtual-on').checked = false;
+setInterval(showDevice, 1000);
+
 // ---- the virtual puppet ----------------------------------------------------------
 const puppet = new VirtualPuppet();
 const refreshSliders = buildSliders($('sliders'), puppet, () => sendVirtual());
