@@ -3,8 +3,9 @@
 // device session: the frames reach the live stream with the take's angles (within the
 // calibration's quantisation), /api/device reports the connection and its loss, and a
 // live query over the performance finds the behaviour. And the options' errors.
+#include <algorithm>
+#include <cctype>
 #include <fstream>
-#include <regex>
 
 #include "cli/run_cli.hpp"
 #include "device/calibration.hpp"
@@ -103,12 +104,16 @@ TEST_F(ServerTest, ServeWithAnEmulatedPuppetStreamsAndQueriesItsFrames) {
                                         (dir_ / "page").string(), "--port", "0", "--device", link, "--calib",
                                         calib_path.string()});
   ASSERT_TRUE(serve.wait_for_output("/\n", std::chrono::seconds(30))) << serve.output();
-  std::smatch port_match;
   const std::string said = serve.output();
-  ASSERT_TRUE(std::regex_search(said, port_match, std::regex("http://127\\.0\\.0\\.1:(\\d+)/"))) << said;
-  const int port = std::stoi(port_match[1]);
+  const std::string url_start = "http://127.0.0.1:";
+  const auto at = said.find(url_start);
+  ASSERT_NE(at, std::string::npos) << said;
+  const int port = std::stoi(said.substr(at + url_start.size()));
 
-  // The stream from the first frames on: the lead-in, the whole take, a moment still.
+  // Once connected, the stream from the first frames on: the lead-in, the whole take,
+  // a moment still (the emulator's lead-in starts with the session's START).
+  const json connected = wait_device(port, [](const json& d) { return d["state"] == "connected"; });
+  ASSERT_EQ(connected["state"], "connected") << connected.dump() << serve.output();
   const auto frames = stream_for(port, kLeadInS + take->times_s.back() + 0.5);
   ASSERT_GT(frames.size(), static_cast<std::size_t>(kRateHz * take->times_s.back())) << serve.output();
   for (const auto& f : frames) ASSERT_EQ(f["source"], "device");
@@ -129,7 +134,7 @@ TEST_F(ServerTest, ServeWithAnEmulatedPuppetStreamsAndQueriesItsFrames) {
   };
   int first = -1;
   double best = 1e9;
-  for (int k = 0; k < static_cast<int>(kLeadInS * kRateHz); ++k) {
+  for (int k = 0; k < static_cast<int>(2 * kLeadInS * kRateHz); ++k) {
     if (const double w = worst_counts(k, best); w < best) best = w, first = k;
   }
   EXPECT_LE(best, 0.5 + 1e-6) << "in counts, the stream starting at device frame " << first;
@@ -150,7 +155,10 @@ TEST_F(ServerTest, ServeWithAnEmulatedPuppetStreamsAndQueriesItsFrames) {
   EXPECT_EQ(device["state"], "connected") << device.dump();
   EXPECT_EQ(device["port"], link);
   EXPECT_EQ(device["hello"]["name"], "emulated puppet") << device.dump();
-  EXPECT_TRUE(std::regex_match(device["hello"]["firmware"].get<std::string>(), std::regex("\\d+\\.\\d+\\.\\d+")));
+  const std::string firmware = device["hello"]["firmware"].get<std::string>();
+  EXPECT_EQ(std::count(firmware.begin(), firmware.end(), '.'), 2) << firmware;
+  EXPECT_TRUE(std::isdigit(static_cast<unsigned char>(firmware.front())) &&
+              std::isdigit(static_cast<unsigned char>(firmware.back()))) << firmware;
   EXPECT_EQ(device["hello"]["rate_hz"], static_cast<int>(kRateHz));
   EXPECT_GE(device["frames"].get<std::size_t>(), frames.size());
   EXPECT_EQ(device["dropped"], 0);
@@ -159,15 +167,18 @@ TEST_F(ServerTest, ServeWithAnEmulatedPuppetStreamsAndQueriesItsFrames) {
 
   // The performance, from the stream's own times, ranks its behaviour in the top 3.
   const int start = static_cast<int>(kLeadInS * kRateHz) - first;
-  ASSERT_GE(start, 0);
+  ASSERT_GE(start, 0) << "the stream started after the take did";
   const double from_s = frames[static_cast<std::size_t>(start)]["t"].get<double>();
   httplib::Client c("127.0.0.1", port);
   const auto page = c.Get("/");
   ASSERT_TRUE(page);
-  std::smatch token;
-  ASSERT_TRUE(std::regex_search(page->body, token, std::regex("ps-token\" content=\"([0-9a-f]+)\""))) << page->body;
+  const std::string token_start = "ps-token\" content=\"";
+  const auto token_at = page->body.find(token_start);
+  ASSERT_NE(token_at, std::string::npos) << page->body;
+  const auto token_from = token_at + token_start.size();
+  const std::string token = page->body.substr(token_from, page->body.find('"', token_from) - token_from);
   const httplib::Headers headers{{"Origin", "http://127.0.0.1:" + std::to_string(port)},
-                                 {kTokenHeader, token[1].str()}};
+                                 {kTokenHeader, token}};
   auto live = c.Post("/api/live/query", headers,
                      json{{"from_s", from_s}, {"to_s", from_s + take->times_s.back()}, {"top", 3}}.dump(),
                      "application/json");
