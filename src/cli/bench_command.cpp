@@ -61,7 +61,8 @@ Run add_bench_command(CLI::App& app) {
                       "take files to query with (default: 5 performed by the simulated puppeteer)");
   command->add_option("--queries", args->settings.queries, "timed queries per row")
       ->capture_default_str()->check(CLI::Range(1, 100000));
-  command->add_option("--threads", args->settings.threads, "thread counts to time")->capture_default_str();
+  command->add_option("--threads", args->settings.threads, "thread counts to time, e.g. 1,2")
+      ->delimiter(',')->capture_default_str();
   command->add_flag("--no-baseline", args->no_baseline, "skip the plain Eigen implementation");
   command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
   command->add_flag("--json", args->json,

@@ -52,7 +52,7 @@ TEST_F(BenchRunTest, GrownSetKeepsTheOriginalsAndPerturbsTheCopies) {
 }
 
 TEST_F(BenchRunTest, CommandPrintsEveryMethodJvhAndThreadCount) {
-  const CliRun bench = run("bench --db " + (dir_ / "index.db").string() + " --behaviors 200 --queries 2 --json");
+  const CliRun bench = run("bench --db " + (dir_ / "index.db").string() + " --behaviors 200 --queries 2 --threads 1,2 --json");
   ASSERT_EQ(bench.status, 0) << bench.err;
   const auto rows = nlohmann::json::parse(bench.out);
   std::set<std::tuple<std::string, bool, bool, int>> seen;
