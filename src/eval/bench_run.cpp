@@ -110,21 +110,26 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   report.features_mb = feature_floats * 4 / 1e6;
   report.model_set_mb = model_bytes(*set) / 1e6;
 
-  // The query models, each from its take file (timed: it is part of every query).
-  struct Query {
-    std::filesystem::path take;
-    RetrievalModel model;
-  };
-  std::vector<Query> queries;
+  // Take to features alone, once per take (it is part of every row's time); a take
+  // that cannot be queried fails here, before any row.
   std::vector<double> take_ms;
   for (const auto& take : takes) {
     const auto start = Clock::now();
     auto features = take_features(take, index.query_skeleton, index.feature_fps);
     if (!features) return features.take_error();
-    queries.push_back({take, make_model(std::move(*features))});
     take_ms.push_back(ms_since(start));
   }
   report.median_take_ms = median(take_ms);
+  // One query over the whole path, the take file read, retargeted and modelled each
+  // time, ranked by `ranker`; its time in ms.
+  auto timed_query = [&](int q, const auto& ranker) -> Expected<double> {
+    const auto start = Clock::now();
+    auto features = take_features(takes[static_cast<std::size_t>(q) % takes.size()], index.query_skeleton,
+                                  index.feature_fps);
+    if (!features) return features.take_error();
+    if (auto ranked = ranker(make_model(std::move(*features))); !ranked) return ranked.take_error();
+    return ms_since(start);
+  };
 
   struct Config {
     std::string method;
@@ -152,35 +157,28 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     if (settings.baseline && has_reference) {
       std::vector<double> times;
       const auto budget_start = Clock::now();
+      RankOptions options;
+      options.jvh = config.jvh;
       for (int q = 0; q < settings.queries; ++q) {
-        const auto& query = queries[static_cast<std::size_t>(q) % queries.size()];
-        const auto start = Clock::now();
-        auto features = take_features(query.take, index.query_skeleton, index.feature_fps);
-        if (!features) return features.take_error();
-        RankOptions options;
-        options.jvh = config.jvh;
-        auto ranked = reference_rank(config.method, make_model(std::move(*features)), *set, retrieval, options);
-        if (!ranked) return ranked.take_error();
-        times.push_back(ms_since(start));
+        auto ms = timed_query(q, [&](const RetrievalModel& model) {
+          return reference_rank(config.method, model, *set, retrieval, options);
+        });
+        if (!ms) return ms.take_error();
+        times.push_back(*ms);
         if (ms_since(budget_start) > settings.baseline_budget_s * 1000) break;
       }
       baseline = median(times);
     }
     for (int threads : settings.threads) {
       std::vector<double> times;
+      RankOptions options;
+      options.jvh = config.jvh;
+      options.threads = threads;
+      options.top_n = 10;
       for (int q = 0; q < settings.queries; ++q) {
-        const auto& query = queries[static_cast<std::size_t>(q) % queries.size()];
-        const auto start = Clock::now();
-        // The whole path: the take file read, retargeted and modelled again each time.
-        auto features = take_features(query.take, index.query_skeleton, index.feature_fps);
-        if (!features) return features.take_error();
-        RankOptions options;
-        options.jvh = config.jvh;
-        options.threads = threads;
-        options.top_n = 10;
-        auto ranked = rank(make_model(std::move(*features)), *set, **metric, options);
-        if (!ranked) return ranked.take_error();
-        times.push_back(ms_since(start));
+        auto ms = timed_query(q, [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); });
+        if (!ms) return ms.take_error();
+        times.push_back(*ms);
       }
       report.rows.push_back({config.method, config.jvh, config.exact, threads, set->size(), median(times), baseline});
     }
