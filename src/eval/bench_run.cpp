@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "eval/measure.hpp"
 #include "retrieval/metric.hpp"
 #include "retrieval/reference.hpp"
 
@@ -14,24 +15,6 @@ namespace ps {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? 0 : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::uint64_t mix(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-double uniform(std::uint64_t& state) { return static_cast<double>(mix(state) >> 11) * 0x1.0p-53; }
 
 double model_bytes(const ModelSet& set) {
   double bytes = 0;
@@ -69,7 +52,7 @@ Expected<ModelSet> grow_model_set(const ModelSet& set, int count, std::uint64_t 
   if (count < 1) return make_error(ErrorKind::usage, "the benchmark needs at least 1 behaviour, got {}", count);
   std::vector<RetrievalModel> models;
   models.reserve(static_cast<std::size_t>(count));
-  std::uint64_t state = seed;
+  SeededRandom random(seed);
   for (int i = 0; i < count; ++i) {
     const RetrievalModel& source = set.model(i % set.size());
     if (i < set.size()) {
@@ -78,9 +61,9 @@ Expected<ModelSet> grow_model_set(const ModelSet& set, int count, std::uint64_t 
     }
     // Another performer: body size within 10%, 1 cm of noise per coordinate.
     FeatureMatrix features = source.features;
-    const float scale = static_cast<float>(0.9 + 0.2 * uniform(state));
+    const float scale = static_cast<float>(0.9 + 0.2 * random.uniform());
     for (Eigen::Index k = 0; k < features.size(); ++k) {
-      features.data()[k] = features.data()[k] * scale + static_cast<float>(0.02 * (uniform(state) - 0.5));
+      features.data()[k] = features.data()[k] * scale + static_cast<float>(0.02 * (random.uniform() - 0.5));
     }
     models.push_back(make_model(std::move(features)));
   }

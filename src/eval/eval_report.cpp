@@ -94,9 +94,6 @@ std::string eval_markdown(const EvalReport& report) {
       };
       out += fmt::format("| {} | {} | {} |\n", hold_name(static_cast<PuppetHold>(h)), cell(0), cell(1));
     }
-  }
-  if (const ConfigOutcome* best = best_config(report)) {
-    const auto c = static_cast<std::size_t>(best - report.configs.data());
     std::map<std::string, std::pair<double, int>> by_format;
     for (const auto& t : report.targets) {
       auto& [sum, count] = by_format[t.format];

@@ -6,23 +6,13 @@
 #include <map>
 #include <numeric>
 
+#include "eval/measure.hpp"
 #include "io/motion_file.hpp"
 #include "retrieval/metric.hpp"
 #include "retrieval/weights.hpp"
 
 namespace ps {
 namespace {
-
-double median(std::vector<double> values) {
-  if (values.empty()) return 0;
-  std::sort(values.begin(), values.end());
-  const std::size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
-double elapsed_ms(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
-}
 
 // The trial a file holds: its name up to the first dot ("13_11" for 13_11.amc).
 std::string trial_of(const std::string& path) {
@@ -136,7 +126,7 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
       continue;
     }
     const RetrievalModel query = make_model(std::move(*features));
-    feature_times.push_back(elapsed_ms(started));
+    feature_times.push_back(ms_since(started));
 
     TargetOutcome outcome;
     outcome.behaviour = target;
@@ -151,7 +141,7 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
       options.top_n = 10;
       const auto timed = std::chrono::steady_clock::now();
       auto top = rank(query, *index.set, *metrics[c], options);
-      times[c].push_back(elapsed_ms(timed));
+      times[c].push_back(ms_since(timed));
       if (!top) return top.take_error();
       options.top_n = 0;
       auto all = rank(query, *index.set, *metrics[c], options);

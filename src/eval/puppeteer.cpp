@@ -5,32 +5,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "eval/measure.hpp"
 #include "puppet/retarget.hpp"
 
 namespace ps {
 namespace {
-
-// Portable generator (splitmix64, Box-Muller), so performances do not depend on the
-// standard library's distributions.
-class Random {
- public:
-  explicit Random(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  double uniform(double low, double high) { return low + (high - low) * uniform(); }
-  double normal() {
-    const double u = std::max(uniform(), 1e-300);
-    return std::sqrt(-2.0 * std::log(u)) * std::cos(2.0 * std::numbers::pi * uniform());
-  }
-
- private:
-  std::uint64_t state_;
-};
 
 // The angles of each puppet limb, in take column order.
 constexpr std::array<std::array<int, 4>, kPuppetLimbCount> kLimbAngles = {{
@@ -129,7 +108,7 @@ Expected<Performance> perform(const Clip& target, const PuppeteerSettings& setti
   auto fitted = take_from_human_clip(target);
   if (!fitted) return fitted.take_error();
   Take base = std::move(*fitted);
-  Random random(seed);
+  SeededRandom random(seed);
   Performance out;
 
   // Style: how the puppet is held, which limbs are performed.
