@@ -25,6 +25,7 @@ set(PUPPETSEARCH_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/mocap" CACHE PATH
     "Folder with the real CMU motion capture data used by tests and benchmarks")
 
 include(cmake/Warnings.cmake)
+include(cmake/Simd.cmake)
 if(PUPPETSEARCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

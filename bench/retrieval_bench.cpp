@@ -1,6 +1,7 @@
 // Retrieval ranking speed (see docs/benchmarks.md): each metric's rank() over 3065
 // behaviours (3 s windows of real CMU clips, replicated with small perturbations, the
-// size of the paper's large database), single thread, top 10, against the
+// size of the paper's large database), on 1 and 2 threads, top 10 (a few rows with
+// automatic limb weights, the query default), against the
 // straightforward Eigen implementation of the same metric (retrieval/reference.hpp)
 // timed in the same run: counter `ref_ms` is the reference's time per query and
 // `speedup` the ratio. Agreement of the two is asserted in tests/retrieval, not here.
@@ -19,6 +20,7 @@
 #include "io/motion_file.hpp"
 #include "retrieval/rank.hpp"
 #include "retrieval/reference.hpp"
+#include "retrieval/weights.hpp"
 
 namespace ps {
 namespace {
@@ -109,13 +111,14 @@ const Fixture& fixture() {
   return f;
 }
 
-double reference_ms(const std::string& name, bool jvh) {
+double reference_ms(const std::string& name, bool jvh, bool auto_limbs) {
   static std::map<std::string, double> cache;
-  const std::string key = name + (jvh ? "+jvh" : "");
+  const std::string key = name + (jvh ? "+jvh" : "") + (auto_limbs ? "+limbs" : "");
   if (auto it = cache.find(key); it != cache.end()) return it->second;
   const Fixture& f = fixture();
   RankOptions options;
   options.jvh = jvh;
+  if (auto_limbs) options.weights = auto_limb_weights(f.queries.front().velocity_histogram);
   const auto start = std::chrono::steady_clock::now();
   auto ranked = reference_rank(name, f.queries.front(), f.set, {}, options);
   benchmark::DoNotOptimize(ranked);
@@ -124,7 +127,7 @@ double reference_ms(const std::string& name, bool jvh) {
   return ms;
 }
 
-void BM_Rank(benchmark::State& state, const std::string& name, bool jvh) {
+void BM_Rank(benchmark::State& state, const std::string& name, bool jvh, int threads, bool auto_limbs) {
   const Fixture& f = fixture();
   if (!f.ok) {
     state.SkipWithError("no CMU clips under the data folder");
@@ -133,10 +136,12 @@ void BM_Rank(benchmark::State& state, const std::string& name, bool jvh) {
   auto metric = make_metric(name, {});
   RankOptions options;
   options.jvh = jvh;
+  options.threads = threads;
   std::size_t q = 0;
   double total_ms = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
+    if (auto_limbs) options.weights = auto_limb_weights(f.queries[q].velocity_histogram);
     auto ranked = rank(f.queries[q], f.set, **metric, options);
     total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (!ranked) {
@@ -146,17 +151,25 @@ void BM_Rank(benchmark::State& state, const std::string& name, bool jvh) {
     benchmark::DoNotOptimize(ranked->data());
     q = (q + 1) % f.queries.size();
   }
-  const double ref = reference_ms(name, jvh);
+  const double ref = reference_ms(name, jvh, auto_limbs);
   state.counters["ref_ms"] = ref;
   state.counters["speedup"] = ref / (total_ms / static_cast<double>(state.iterations()));
 }
 
-BENCHMARK_CAPTURE(BM_Rank, dspm_pca, std::string("dspm-pca"), false)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Rank, dspm_pca_jvh, std::string("dspm-pca"), true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Rank, sm_pca, std::string("sm-pca"), false)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Rank, msm, std::string("msm"), false)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Rank, msm_jvh, std::string("msm"), true)->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Rank, dtw, std::string("dtw"), false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Rank, dspm_pca, std::string("dspm-pca"), false, 1, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, dspm_pca_2threads, std::string("dspm-pca"), false, 2, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, dspm_pca_jvh, std::string("dspm-pca"), true, 1, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, dspm_pca_jvh_2threads, std::string("dspm-pca"), true, 2, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, sm_pca, std::string("sm-pca"), false, 1, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, sm_pca_2threads, std::string("sm-pca"), false, 2, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, msm, std::string("msm"), false, 1, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, msm_2threads, std::string("msm"), false, 2, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, msm_jvh, std::string("msm"), true, 1, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, msm_jvh_2threads, std::string("msm"), true, 2, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, dspm_pca_jvh_auto_limbs, std::string("dspm-pca"), true, 1, true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, msm_auto_limbs, std::string("msm"), false, 1, true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, dtw, std::string("dtw"), false, 1, false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Rank, dtw_2threads, std::string("dtw"), false, 2, false)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace ps

@@ -1,1 +1,1 @@
-puppetsearch_module(core fmt::fmt)
+puppetsearch_module(core fmt::fmt Threads::Threads)

@@ -24,7 +24,8 @@ double model_bytes(const ModelSet& set) {
                                                                               m.pca.variances.size()) * 4 +
              static_cast<double>(m.velocity_histogram.size()) * 4;
   }
-  bytes += static_cast<double>(set.bases().size() + set.means().size() + set.sampled().size()) * 4;
+  bytes += static_cast<double>(set.bases().size() + set.means().size() + set.sampled().size() +
+                                 set.lane_bases_floats()) * 4;
   bytes += static_cast<double>(set.histograms().size() + set.histogram_roots().size()) * 8;
   return bytes;
 }
@@ -105,13 +106,19 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   report.median_take_ms = median(take_ms);
   // One query over the whole path, the take file read, retargeted and modelled each
   // time, ranked by `ranker`; its time in ms.
-  auto timed_query = [&](int q, const auto& ranker) -> Expected<double> {
+  // Also the time from the query's features on (its model and the ranking), which is
+  // what the metric itself costs.
+  struct QueryTime {
+    double total_ms, rank_ms;
+  };
+  auto timed_query = [&](int q, const auto& ranker) -> Expected<QueryTime> {
     const auto start = Clock::now();
     auto features = take_features(takes[static_cast<std::size_t>(q) % takes.size()], index.query_skeleton,
                                   index.feature_fps);
     if (!features) return features.take_error();
+    const auto ranking_start = Clock::now();
     if (auto ranked = ranker(make_model(std::move(*features))); !ranked) return ranked.take_error();
-    return ms_since(start);
+    return QueryTime{ms_since(start), ms_since(ranking_start)};
   };
 
   struct Config {
@@ -147,13 +154,13 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
           return reference_rank(config.method, model, *set, retrieval, options);
         });
         if (!ms) return ms.take_error();
-        times.push_back(*ms);
+        times.push_back(ms->total_ms);
         if (ms_since(budget_start) > settings.baseline_budget_s * 1000) break;
       }
       baseline = median(times);
     }
     for (int threads : settings.threads) {
-      std::vector<double> times;
+      std::vector<double> times, rank_times;
       RankOptions options;
       options.jvh = config.jvh;
       options.threads = threads;
@@ -161,9 +168,11 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
       for (int q = 0; q < settings.queries; ++q) {
         auto ms = timed_query(q, [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); });
         if (!ms) return ms.take_error();
-        times.push_back(*ms);
+        times.push_back(ms->total_ms);
+        rank_times.push_back(ms->rank_ms);
       }
-      report.rows.push_back({config.method, config.jvh, config.exact, threads, set->size(), median(times), baseline});
+      report.rows.push_back({config.method, config.jvh, config.exact, threads, set->size(), median(times),
+                             median(rank_times), baseline});
     }
     if (progress) progress(++done, total);
   }
@@ -176,10 +185,12 @@ std::string bench_table(const BenchReport& report) {
       "of every query\n\n",
       report.behaviors, report.features_mb, report.model_set_mb, report.model_set_mb / std::max(report.features_mb, 1e-9),
       report.median_take_ms);
-  out += "| method | threads | median ms | reference ms | speed-up | paper |\n|---|---:|---:|---:|---:|---|\n";
+  out += "| method | threads | median ms | of which ranking ms | reference ms | speed-up | paper |\n"
+         "|---|---:|---:|---:|---:|---:|---|\n";
   for (const auto& row : report.rows) {
     const std::string name = row.method + (row.exact ? " exact" : "") + (row.jvh ? " + Jvh" : "");
-    out += fmt::format("| {} | {} | {:.3f} | {} | {} | {} |\n", name, row.threads, row.median_ms,
+    out += fmt::format("| {} | {} | {:.3f} | {:.3f} | {} | {} | {} |\n", name, row.threads, row.median_ms,
+                       row.rank_median_ms,
                        row.baseline_median_ms ? fmt::format("{:.3f}", *row.baseline_median_ms) : "-",
                        row.baseline_median_ms ? fmt::format("{:.1f}x", *row.baseline_median_ms / row.median_ms) : "-",
                        paper_figures(row));
@@ -196,6 +207,7 @@ std::string bench_json(const BenchReport& report) {
                     {"threads", row.threads},
                     {"behaviors", row.behaviors},
                     {"median_ms", row.median_ms},
+                    {"rank_median_ms", row.rank_median_ms},
                     {"baseline_median_ms", row.baseline_median_ms ? nlohmann::json(*row.baseline_median_ms)
                                                                   : nlohmann::json(nullptr)}});
   }

@@ -33,8 +33,9 @@ struct BenchRow {
   bool exact = false;  // DSPM over every frame
   int threads = 1;
   int behaviors = 0;
-  double median_ms = 0;
-  std::optional<double> baseline_median_ms;  // single-threaded reference
+  double median_ms = 0;       // the whole path, take file to top 10
+  double rank_median_ms = 0;  // of it, from the query's features on: its model and the ranking
+  std::optional<double> baseline_median_ms;  // single-threaded reference, whole path
 };
 
 struct BenchReport {

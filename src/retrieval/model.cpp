@@ -109,6 +109,15 @@ Expected<ModelSet> ModelSet::build(std::vector<RetrievalModel> models,
                                   static_cast<int>(picks[static_cast<std::size_t>(b)].size()));
   }
   set.roots_ = set.histograms_.cwiseSqrt();
+  if (d <= kMaxLaneDims) {
+    set.lane_bases_.assign(static_cast<std::size_t>((n + kLanes - 1) / kLanes) * kFeatureDims * d * kLanes, 0.0f);
+    for (int b = 0; b < n; ++b) {
+      float* block = set.lane_bases_.data() + static_cast<std::size_t>(b / kLanes) * kFeatureDims * d * kLanes;
+      for (int k = 0; k < kFeatureDims; ++k) {
+        for (int j = 0; j < d; ++j) block[(k * d + j) * kLanes + b % kLanes] = set.bases_(k, static_cast<Eigen::Index>(b) * d + j);
+      }
+    }
+  }
   bool any_gplvm = false;
   for (const RetrievalModel& m : models) {
     if (!m.gplvm || m.gplvm->points() < 1) {

@@ -61,6 +61,19 @@ class ModelSet {
   // How many of behaviour b's d basis columns are real (the rest are zero).
   int rank(int b) const { return ranks_[static_cast<std::size_t>(b)]; }
   const Eigen::MatrixXf& means() const { return means_; }  // 42 x size
+  // The bases again, interleaved so that one SIMD register holds the same entry of
+  // kLanes behaviours (metrics that work on many behaviours at once): block g holds
+  // behaviours [g * kLanes, g * kLanes + kLanes), entry (k, j) of behaviour
+  // g * kLanes + l at lane_bases(g)[(k * d + j) * kLanes + l]; zero for missing columns
+  // and behaviours. Only built when d <= kMaxLaneDims.
+  static constexpr int kLanes = 8;
+  static constexpr int kMaxLaneDims = 8;
+  bool has_lane_bases() const { return !lane_bases_.empty(); }
+  std::size_t lane_bases_floats() const { return lane_bases_.size(); }
+  int lane_blocks() const { return (size() + kLanes - 1) / kLanes; }
+  const float* lane_bases(int block) const {
+    return lane_bases_.data() + static_cast<std::size_t>(block) * kFeatureDims * dims_ * kLanes;
+  }
   // Every behaviour's K sampled frames, contiguous: rows [sample_begin(b), +count).
   const FeatureMatrix& sampled() const { return sampled_; }
   int sample_begin(int b) const { return sample_offsets_[static_cast<std::size_t>(b)]; }
@@ -76,6 +89,7 @@ class ModelSet {
   int samples_ = 50;
   std::uint64_t seed_ = 0;
   Eigen::MatrixXf bases_, means_;
+  std::vector<float> lane_bases_;
   Eigen::MatrixXd histograms_, roots_;
   FeatureMatrix sampled_;
   std::vector<int> sample_offsets_;

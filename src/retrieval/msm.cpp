@@ -7,6 +7,7 @@
 // trace and Frobenius norm; the exact eigenvalue is only solved for candidates.
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -71,6 +72,154 @@ double smallest_eigenvalue_bound(const SmallMatF& m) {
   return std::max(0.0, 1.0 / trace_inverse - kShift - kMargin);
 }
 
+// Fixed-capacity types for the exact distance of up to kSmall dimensions.
+constexpr int kSmall = 8;
+using BasisD = Eigen::Matrix<double, kFeatureDims, Eigen::Dynamic, 0, kFeatureDims, kSmall>;
+using TinyD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmall, kSmall>;
+
+using LaneF = Eigen::Array<float, ModelSet::kLanes, 1>;
+using LaneD = Eigen::Array<double, ModelSet::kLanes, 1>;
+
+// The bounds of lower_bounds_part for the kLanes behaviours of one lane block at once,
+// each SIMD lane a behaviour (ModelSet::lane_bases): C = Q^T W^1/2 H_b in float, then
+// in double the whitening by the scaled basis' Gram matrix (weighted only), M = C^T C,
+// and the two bounds above. `q` is the scaled query, 42 x D row-major with zero
+// columns past its rank; `w` null or the 42 weights. A behaviour's missing columns are
+// zero: M is padded with zero rows and columns, which leaves both bounds valid.
+template <int D>
+void lane_block_bounds(const float* block, const float* q, const float* w, double* out) {
+  LaneF c[D][D];
+  // Two basis columns at a time: 2 D accumulators stay in registers (the unrolled
+  // loops keep them there) and each broadcast query entry feeds two products.
+  for (int j = 0; j < D; j += 2) {
+    const bool pair = j + 1 < D;
+    LaneF acc0[D], acc1[D];
+#pragma GCC unroll 8
+    for (int i = 0; i < D; ++i) {
+      acc0[i].setZero();
+      acc1[i].setZero();
+    }
+    for (int k = 0; k < kFeatureDims; ++k) {
+      const float* row = block + k * D * ModelSet::kLanes;
+      const LaneF h0 = Eigen::Map<const LaneF>(row + j * ModelSet::kLanes);
+      const LaneF h1 = pair ? LaneF(Eigen::Map<const LaneF>(row + (j + 1) * ModelSet::kLanes)) : LaneF::Zero();
+#pragma GCC unroll 8
+      for (int i = 0; i < D; ++i) {
+        const float qi = q[k * D + i];
+        acc0[i] += qi * h0;
+        acc1[i] += qi * h1;
+      }
+    }
+#pragma GCC unroll 8
+    for (int i = 0; i < D; ++i) {
+      c[i][j] = acc0[i];
+      if (pair) c[i][j + 1] = acc1[i];
+    }
+  }
+  LaneD cd[D][D];
+  for (int i = 0; i < D; ++i) {
+    for (int j = 0; j < D; ++j) cd[i][j] = c[i][j].template cast<double>();
+  }
+  if (w != nullptr) {
+    // G = H_b^T W H_b = L L^T, then C <- C L^-T (the scaled basis made orthonormal).
+    LaneD g[D][D];
+    for (int a = 0; a < D; ++a) {
+      for (int b = a; b < D; ++b) g[a][b].setZero();
+    }
+    for (int k = 0; k < kFeatureDims; ++k) {
+      LaneD h[D];
+      for (int j = 0; j < D; ++j) {
+        h[j] = Eigen::Map<const LaneF>(block + (k * D + j) * ModelSet::kLanes).template cast<double>();
+      }
+      for (int a = 0; a < D; ++a) {
+        const LaneD wh = w[k] * h[a];
+        for (int b = a; b < D; ++b) g[a][b] += wh * h[b];
+      }
+    }
+    LaneD l[D][D], inverse_diag[D];  // divisions are slow: one per column
+    for (int j = 0; j < D; ++j) {
+      LaneD diag = g[j][j];
+      for (int m = 0; m < j; ++m) diag -= l[j][m] * l[j][m];
+      diag = (diag > 1e-12).select(diag, LaneD::Ones());  // a missing (zero) column
+      inverse_diag[j] = diag.sqrt().inverse();
+      for (int i = j + 1; i < D; ++i) {
+        LaneD v = g[j][i];
+        for (int m = 0; m < j; ++m) v -= l[i][m] * l[j][m];
+        l[i][j] = v * inverse_diag[j];
+      }
+    }
+    for (int i = 0; i < D; ++i) {
+      for (int j = 0; j < D; ++j) {
+        LaneD v = cd[i][j];
+        for (int m = 0; m < j; ++m) v -= cd[i][m] * l[j][m];
+        cd[i][j] = v * inverse_diag[j];
+      }
+    }
+  }
+  LaneD m[D][D];
+  LaneD trace = LaneD::Zero(), frob2 = LaneD::Zero();
+  for (int a = 0; a < D; ++a) {
+    for (int b = a; b < D; ++b) {
+      LaneD v = LaneD::Zero();
+      for (int i = 0; i < D; ++i) v += cd[i][a] * cd[i][b];
+      m[a][b] = v;
+      m[b][a] = v;
+      frob2 += (a == b ? 1.0 : 2.0) * v * v;
+    }
+    trace += m[a][a];
+  }
+  // Largest eigenvalue bound (largest_eigenvalue_bound, n = D) and the distance from it.
+  const LaneD t = trace / D;
+  const LaneD spread = ((D - 1) * (frob2 / D - t * t)).max(0.0).sqrt();
+  const LaneD largest = (t + spread).min(trace);
+  LaneD lower = (1.0 - (largest + 1e-4).min(1.0)).max(0.0);
+  // Smallest eigenvalue of N = (1 + shift) I - M (smallest_eigenvalue_bound), by lanes;
+  // a lane whose N is not positive definite keeps the bound above.
+  constexpr double kShift = 1e-5, kMargin = 2e-5;
+  LaneD valid = LaneD::Ones();  // 1 where N is positive definite so far
+  LaneD n[D][D], inverse_pivot[D];
+  for (int j = 0; j < D; ++j) {
+    LaneD diag = (1.0 + kShift) - m[j][j];
+    for (int k = 0; k < j; ++k) diag -= n[j][k] * n[j][k];
+    valid = (diag > 0.0).select(valid, LaneD::Zero());
+    inverse_pivot[j] = (diag > 0.0).select(diag, LaneD::Ones()).sqrt().inverse();
+    for (int i = j + 1; i < D; ++i) {
+      LaneD v = -m[i][j];
+      for (int k = 0; k < j; ++k) v -= n[i][k] * n[j][k];
+      n[i][j] = v * inverse_pivot[j];
+    }
+  }
+  LaneD trace_inverse = LaneD::Zero();
+  for (int col = 0; col < D; ++col) {
+    LaneD x[D];
+    for (int i = col; i < D; ++i) {
+      LaneD v = LaneD::Constant(i == col ? 1.0 : 0.0);
+      for (int k = col; k < i; ++k) v -= n[i][k] * x[k];
+      x[i] = v * inverse_pivot[i];
+      trace_inverse += x[i] * x[i];
+    }
+  }
+  const LaneD smallest = (1.0 / trace_inverse - kShift - kMargin).max(0.0);
+  lower = (valid > 0.5).select(lower.max(smallest), lower);
+  for (int lane = 0; lane < ModelSet::kLanes; ++lane) out[lane] = lower(lane);
+}
+
+using LaneBlockBounds = void (*)(const float*, const float*, const float*, double*);
+
+LaneBlockBounds lane_block_bounds_for(int d) {
+  switch (d) {
+    case 1: return &lane_block_bounds<1>;
+    case 2: return &lane_block_bounds<2>;
+    case 3: return &lane_block_bounds<3>;
+    case 4: return &lane_block_bounds<4>;
+    case 5: return &lane_block_bounds<5>;
+    case 6: return &lane_block_bounds<6>;
+    case 7: return &lane_block_bounds<7>;
+    case 8: return &lane_block_bounds<8>;
+    default: return nullptr;
+  }
+}
+
 class MsmQuery final : public PreparedQuery {
  public:
   MsmQuery(const RetrievalModel& query, const ModelSet& set, const Eigen::VectorXf* weights)
@@ -83,11 +232,36 @@ class MsmQuery final : public PreparedQuery {
     }
     q = orthonormal(q);
     query_ = q;
+    if (q.cols() <= kSmall) query_small_ = q;
+    const int d = set.subspace_dims();
+    if (set.has_lane_bases() && k <= d) lane_kernel_ = lane_block_bounds_for(d);
+    if (lane_kernel_ != nullptr) {
+      // Q^T W^1/2 as the lane kernel reads it: 42 x d row-major, zero columns past k.
+      lane_query_.assign(static_cast<std::size_t>(kFeatureDims) * d, 0.0f);
+      for (int r = 0; r < kFeatureDims; ++r) {
+        const float scale = root_.size() ? static_cast<float>(root_(r)) : 1.0f;
+        for (int i = 0; i < k; ++i) lane_query_[static_cast<std::size_t>(r * d + i)] = static_cast<float>(q(r, i)) * scale;
+      }
+      if (weights != nullptr) lane_weights_ = *weights;
+    }
   }
 
   void lower_bounds(std::span<double> out) const override { lower_bounds_part(out, 0, set_.size()); }
 
   bool lower_bounds_part(std::span<double> out, int begin, int end) const override {
+    if (lane_kernel_ != nullptr) {
+      constexpr int kLanes = ModelSet::kLanes;
+      const float* w = lane_weights_.size() ? lane_weights_.data() : nullptr;
+      double lanes[kLanes];
+      for (int g = begin / kLanes; g * kLanes < end; ++g) {
+        lane_kernel_(set_.lane_bases(g), lane_query_.data(), w, lanes);
+        for (int l = 0; l < kLanes; ++l) {
+          const int b = g * kLanes + l;
+          if (b >= begin && b < end) out[static_cast<std::size_t>(b)] = lanes[l];
+        }
+      }
+      return true;
+    }
     const int d = set_.subspace_dims();
     const Eigen::MatrixXf qt = query_.transpose().cast<float>();  // k x 42
     const Eigen::VectorXf root = root_.size() ? Eigen::VectorXf(root_.cast<float>())
@@ -133,6 +307,19 @@ class MsmQuery final : public PreparedQuery {
     const int d = set_.subspace_dims();
     const int kb = set_.rank(b);
     if (kb == 0 || query_.cols() == 0) return 1.0;
+    if (kb <= kSmall && query_.cols() <= kSmall) {
+      // The usual case without a heap allocation: the scaled basis made orthonormal in
+      // double through its Gram matrix G = U^T U, H U^-1.
+      BasisD h = set_.bases().middleCols(static_cast<Eigen::Index>(b) * d, kb).cast<double>();
+      if (root_.size()) h = root_.asDiagonal() * h;
+      const Eigen::LLT<TinyD> llt(h.transpose().lazyProduct(h));
+      if (llt.info() == Eigen::Success) {
+        TinyD c = query_small_.transpose().lazyProduct(h);
+        llt.matrixU().solveInPlace<Eigen::OnTheRight>(c);
+        const Eigen::SelfAdjointEigenSolver<TinyD> solver(c.transpose().lazyProduct(c), Eigen::EigenvaluesOnly);
+        return 1.0 - std::clamp(solver.eigenvalues().maxCoeff(), 0.0, 1.0);
+      }
+    }
     SmallMatD h = set_.bases().middleCols(static_cast<Eigen::Index>(b) * d, kb).cast<double>();
     if (root_.size()) h = root_.asDiagonal() * h;
     // Re-orthonormalised in double: 1 - cos^2 near a perfect match is small, and the
@@ -147,7 +334,11 @@ class MsmQuery final : public PreparedQuery {
  private:
   const ModelSet& set_;
   Eigen::MatrixXd query_;  // 42 x k, orthonormal (in the scaled space when weighted)
+  BasisD query_small_;     // the same when k <= kSmall
   Eigen::VectorXd root_;   // sqrt of the weights, empty when unweighted
+  LaneBlockBounds lane_kernel_ = nullptr;  // null: the general path below
+  std::vector<float> lane_query_;
+  Eigen::VectorXf lane_weights_;
 };
 
 class Msm final : public Metric {

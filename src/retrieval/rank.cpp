@@ -6,7 +6,9 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
-#include <thread>
+#include <functional>
+
+#include "core/worker_pool.hpp"
 
 namespace ps {
 
@@ -45,13 +47,7 @@ namespace {
 constexpr int kMinPerThread = 64;
 
 // Runs `work` on `threads` threads (this one included) and waits for all.
-template <class Work>
-void run_on_threads(int threads, const Work& work) {
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& thread : pool) thread.join();
-}
+void run_on_threads(int threads, const std::function<void()>& work) { WorkerPool::shared().run(threads, work); }
 
 bool better(const Match& a, const Match& b) {
   if (a.score != b.score) return a.score > b.score;
@@ -117,12 +113,16 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   // Most promising first: by the score the lower bound allows.
   std::vector<double> upper(static_cast<std::size_t>(n));
   for (int b = 0; b < n; ++b) upper[static_cast<std::size_t>(b)] = score_of(b, bounds[static_cast<std::size_t>(b)]);
+  // A heap rather than a sort: only the few behaviours that get evaluated are ever
+  // taken off it, and building it is linear.
   std::vector<int> order(static_cast<std::size_t>(n));
   std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
+  auto less_promising = [&](int a, int b) {
     const double ua = upper[static_cast<std::size_t>(a)], ub = upper[static_cast<std::size_t>(b)];
-    return ua != ub ? ua > ub : a < b;
-  });
+    return ua != ub ? ua < ub : a > b;
+  };
+  std::make_heap(order.begin(), order.end(), less_promising);
+  auto heap_end = order.end();
 
   constexpr double kInf = std::numeric_limits<double>::infinity();
   auto threshold = [&]() { return best.size() < top ? -kInf : best.back().score; };
@@ -136,16 +136,16 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   // bound cannot enter, none of the rest can. Abandoned or pruned behaviours surely
   // score below the final threshold, so the result does not depend on the timing.
   std::mutex lock;
-  std::atomic<std::size_t> next{0};
   std::atomic<bool> finished{false};
   run_on_threads(threads, [&] {
     while (!finished.load(std::memory_order_relaxed)) {
-      const std::size_t i = next.fetch_add(1);
-      if (i >= order.size()) break;
-      const int b = order[i];
+      int b;
       double tau;
       {
         const std::lock_guard<std::mutex> guard(lock);
+        if (heap_end == order.begin()) break;
+        std::pop_heap(order.begin(), heap_end, less_promising);
+        b = *--heap_end;
         tau = threshold();
       }
       if (upper[static_cast<std::size_t>(b)] < tau) {

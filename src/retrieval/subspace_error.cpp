@@ -1,4 +1,5 @@
 #include "retrieval/subspace_error.hpp"
+#include "retrieval/subspace_lanes.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -14,36 +15,62 @@ using SmallVec = Eigen::Matrix<float, Eigen::Dynamic, 1, 0, kFeatureDims, 1>;
 using SmallMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, 0, kFeatureDims, kFeatureDims>;
 }  // namespace
 
+namespace {
+
+// max_reconstruction_error for a basis of Cols (Eigen::Dynamic up to MaxCols) columns:
+// with MaxCols fixed, every temporary has a fixed capacity and nothing is allocated.
+template <int MaxCols>
+double max_error_impl(const Eigen::Ref<const FeatureMatrix>& frames, const Eigen::Ref<const Eigen::MatrixXf>& basis,
+                      const Eigen::Ref<const Eigen::VectorXf>& mean, const Eigen::VectorXd* weights,
+                      double abandon_above) {
+  constexpr int kChunk = 16;  // rows per step, so abandoning saves work
+  constexpr int kMaxChunk = MaxCols == Eigen::Dynamic ? Eigen::Dynamic : kChunk;
+  using Basis = Eigen::Matrix<double, kFeatureDims, Eigen::Dynamic, 0, kFeatureDims, MaxCols>;
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, kFeatureDims, Eigen::RowMajor, kMaxChunk, kFeatureDims>;
+  using Coef = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxChunk, MaxCols>;
+  using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, MaxCols>;
+  const Basis h = basis.cast<double>();
+  const Eigen::Matrix<double, 1, kFeatureDims> m = mean.transpose().cast<double>();
+  const double limit = abandon_above * abandon_above;
+  Eigen::LDLT<Gram> ldlt;
+  Basis wh;  // W H, weighted only
+  if (weights != nullptr) {
+    wh = weights->asDiagonal() * h;
+    ldlt.compute(h.transpose() * wh);
+  }
+  double worst = 0.0;
+  Rows e, r;
+  Coef coef;
+  for (Eigen::Index first = 0; first < frames.rows(); first += kChunk) {
+    const Eigen::Index rows = std::min<Eigen::Index>(kChunk, frames.rows() - first);
+    e = frames.middleRows(first, rows).template cast<double>().rowwise() - m;
+    // The residual itself rather than |e|^2 - |p|^2, which float bases (orthonormal
+    // to ~1e-7 only) would turn into errors of ~1e-3 m for points inside the subspace.
+    if (weights == nullptr) {
+      coef.noalias() = e * h;
+      r = e;
+      r.noalias() -= coef * h.transpose();
+      worst = std::max(worst, r.rowwise().squaredNorm().maxCoeff());
+    } else {
+      coef.noalias() = e * wh;  // rows x d: H^T W e per row
+      coef = ldlt.solve(coef.transpose()).transpose();
+      r = e;
+      r.noalias() -= coef * h.transpose();
+      worst = std::max(worst, (r.cwiseAbs2() * *weights).maxCoeff());
+    }
+    if (worst > limit) break;
+  }
+  return std::sqrt(std::max(0.0, worst));
+}
+
+}  // namespace
+
 double max_reconstruction_error(const Eigen::Ref<const FeatureMatrix>& frames,
                                 const Eigen::Ref<const Eigen::MatrixXf>& basis,
                                 const Eigen::Ref<const Eigen::VectorXf>& mean,
                                 const Eigen::VectorXd* weights, double abandon_above) {
-  const Eigen::MatrixXd h = basis.cast<double>();
-  const Eigen::RowVectorXd m = mean.transpose().cast<double>();
-  const double limit = abandon_above * abandon_above;
-  double worst = 0.0;
-  constexpr Eigen::Index kChunk = 16;  // rows per step, so abandoning saves work
-  for (Eigen::Index first = 0; first < frames.rows(); first += kChunk) {
-    const Eigen::Index rows = std::min(kChunk, frames.rows() - first);
-    const Eigen::MatrixXd e = frames.middleRows(first, rows).cast<double>().rowwise() - m;
-    // The residual itself rather than |e|^2 - |p|^2, which float bases (orthonormal
-    // to ~1e-7 only) would turn into errors of ~1e-3 m for points inside the subspace.
-    Eigen::VectorXd err2;
-    if (weights == nullptr) {
-      const Eigen::MatrixXd r = e - (e * h) * h.transpose();
-      err2 = r.rowwise().squaredNorm();
-    } else {
-      const Eigen::MatrixXd u = (e * weights->asDiagonal()) * h;  // rows x d: H^T W e per row
-      const Eigen::MatrixXd g = h.transpose() * weights->asDiagonal() * h;
-      const Eigen::LDLT<Eigen::MatrixXd> ldlt(g);
-      const Eigen::MatrixXd coef = ldlt.solve(u.transpose());  // d x rows
-      const Eigen::MatrixXd r = e - coef.transpose() * h.transpose();
-      err2 = r.cwiseAbs2() * *weights;
-    }
-    worst = std::max(worst, err2.maxCoeff());
-    if (worst > limit) break;
-  }
-  return std::sqrt(std::max(0.0, worst));
+  if (basis.cols() <= 8) return max_error_impl<8>(frames, basis, mean, weights, abandon_above);
+  return max_error_impl<Eigen::Dynamic>(frames, basis, mean, weights, abandon_above);
 }
 
 FeatureMatrix spread_rows(const Eigen::Ref<const FeatureMatrix>& frames,
@@ -82,6 +109,23 @@ void forward_lower_bounds(const Eigen::Ref<const FeatureMatrix>& probe, const Mo
   const Eigen::VectorXf self = centred.cwiseProduct(r).rowwise().sum();  // ||x~||_w^2
   const Eigen::VectorXf rpm = r * pm.transpose();                      // (W x~) . pm
   const Eigen::VectorXf rnorm = r.rowwise().norm();
+  if (set.has_lane_bases()) {
+    ForwardProbe lanes;
+    lanes.rows = static_cast<int>(s);
+    const Eigen::Matrix<float, Eigen::Dynamic, kFeatureDims, Eigen::RowMajor> rows = r;
+    lanes.r.assign(rows.data(), rows.data() + rows.size());
+    lanes.self.assign(self.data(), self.data() + s);
+    lanes.rpm.assign(rpm.data(), rpm.data() + s);
+    lanes.rnorm.assign(rnorm.data(), rnorm.data() + s);
+    for (int k = 0; k < kFeatureDims; ++k) {
+      lanes.mean[k] = pm(k);
+      lanes.w[k] = w(k);
+    }
+    lanes.mean_norm = pm.norm();
+    lanes.weighted = weights != nullptr;
+    lanes.tolerance_scale = weights != nullptr ? wmax / wmin : 1.0f;
+    if (forward_lower_bounds_lanes(lanes, set, out, begin, n)) return;
+  }
   constexpr int kChunk = 128;  // behaviours per product, so its output stays in cache
   Eigen::MatrixXf proj, dot;
   for (int first = begin; first < n; first += kChunk) {

@@ -57,11 +57,14 @@ TEST_F(BenchRunTest, CommandPrintsEveryMethodJvhAndThreadCount) {
   const auto rows = nlohmann::json::parse(bench.out);
   std::set<std::tuple<std::string, bool, bool, int>> seen;
   for (const auto& row : rows) {
-    for (const char* key : {"method", "jvh", "threads", "behaviors", "median_ms", "baseline_median_ms"}) {
+    for (const char* key : {"method", "jvh", "threads", "behaviors", "median_ms", "rank_median_ms", "baseline_median_ms"}) {
       ASSERT_TRUE(row.contains(key)) << key;
     }
     EXPECT_EQ(row["behaviors"].get<int>(), 200);
     EXPECT_GT(row["median_ms"].get<double>(), 0.0);
+    // The ranking is part of the whole path.
+    EXPECT_GT(row["rank_median_ms"].get<double>(), 0.0);
+    EXPECT_LT(row["rank_median_ms"].get<double>(), row["median_ms"].get<double>());
     EXPECT_GT(row["baseline_median_ms"].get<double>(), 0.0);
     seen.insert({row["method"].get<std::string>(), row["jvh"].get<bool>(), row["exact"].get<bool>(),
                  row["threads"].get<int>()});

@@ -1,0 +1,77 @@
+#include "core/worker_pool.hpp"
+
+#include <chrono>
+
+namespace ps {
+
+WorkerPool::~WorkerPool() {
+  {
+    const std::lock_guard<std::mutex> guard(lock_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  for (auto& worker : workers_) worker.join();
+}
+
+WorkerPool& WorkerPool::shared() {
+  static WorkerPool pool;
+  return pool;
+}
+
+void WorkerPool::worker_loop() {
+  std::uint64_t seen = 0;
+  std::unique_lock<std::mutex> guard(lock_);
+  for (;;) {
+    if (!(generation_ != seen && unclaimed_ > 0) && !stopping_) {
+      // Spin briefly before sleeping: the next parallel step of a query usually follows
+      // within microseconds, and waking a sleeping thread costs more than that.
+      guard.unlock();
+      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
+      while (std::chrono::steady_clock::now() < until) {
+        std::this_thread::yield();
+        const std::lock_guard<std::mutex> peek(lock_);
+        if ((generation_ != seen && unclaimed_ > 0) || stopping_) break;
+      }
+      guard.lock();
+      wake_.wait(guard, [&] { return (generation_ != seen && unclaimed_ > 0) || stopping_; });
+    }
+    if (stopping_) return;
+    seen = generation_;
+    --unclaimed_;
+    ++running_;
+    const std::function<void()>* job = job_;
+    guard.unlock();
+    (*job)();
+    guard.lock();
+    if (--running_ == 0 && unclaimed_ == 0) finished_.notify_all();
+  }
+}
+
+void WorkerPool::run(int threads, const std::function<void()>& work) {
+  if (threads <= 1) {
+    work();
+    return;
+  }
+  std::unique_lock<std::mutex> exclusive(run_lock_, std::try_to_lock);
+  if (!exclusive.owns_lock()) {
+    std::vector<std::thread> extra;
+    for (int t = 1; t < threads; ++t) extra.emplace_back(work);
+    work();
+    for (auto& thread : extra) thread.join();
+    return;
+  }
+  {
+    const std::lock_guard<std::mutex> guard(lock_);
+    while (static_cast<int>(workers_.size()) < threads - 1) workers_.emplace_back([this] { worker_loop(); });
+    job_ = &work;
+    unclaimed_ = threads - 1;
+    ++generation_;
+  }
+  wake_.notify_all();
+  work();
+  std::unique_lock<std::mutex> guard(lock_);
+  finished_.wait(guard, [&] { return unclaimed_ == 0 && running_ == 0; });
+  job_ = nullptr;
+}
+
+}  // namespace ps

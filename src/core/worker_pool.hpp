@@ -1,0 +1,44 @@
+// Worker threads kept for the life of the process, so that a parallel step of a few
+// hundred microseconds (a subspace query's ranking) does not pay for starting
+// threads, which costs tens of microseconds each on these machines.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace ps {
+
+class WorkerPool {
+ public:
+  WorkerPool() = default;
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  // The pool shared by the whole process.
+  static WorkerPool& shared();
+
+  // Runs `work` on `threads` threads, the caller's included, and returns when every
+  // call has returned. `work` must not throw. When another run is in progress
+  // (another caller's), the extra threads are started for this run alone instead.
+  void run(int threads, const std::function<void()>& work);
+
+ private:
+  void worker_loop();
+
+  std::mutex run_lock_;  // one run at a time uses the kept workers
+  std::mutex lock_;
+  std::condition_variable wake_, finished_;
+  std::vector<std::thread> workers_;
+  const std::function<void()>* job_ = nullptr;
+  std::uint64_t generation_ = 0;
+  int unclaimed_ = 0;  // calls of the current job not yet taken by a worker
+  int running_ = 0;    // calls taken and not yet returned
+  bool stopping_ = false;
+};
+
+}  // namespace ps
