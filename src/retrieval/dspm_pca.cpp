@@ -7,6 +7,7 @@
 
 #include "retrieval/metric.hpp"
 #include "retrieval/subspace_error.hpp"
+#include "retrieval/subspace_lanes.hpp"
 
 namespace ps {
 
@@ -35,13 +36,16 @@ class DspmQuery final : public PreparedQuery {
       weights_d_ = weights->cast<double>();
     }
     probe_ = spread_rows(frames_, mean_, kProbeRows);
+    backward_ = prepare_backward(basis_, mean_, weights);
   }
 
-  void lower_bounds(std::span<double> out) const override {
-    forward_lower_bounds(probe_, set_, weights_ptr(), out);
-  }
+  void lower_bounds(std::span<double> out) const override { lower_bounds_part(out, 0, set_.size()); }
+  // The larger of the forward bound and, where the set has its probes, the backward one
+  // (DSPM is the larger of the two directions, and the backward one decides most
+  // behaviours that cannot enter the top N).
   bool lower_bounds_part(std::span<double> out, int begin, int end) const override {
     forward_lower_bounds(probe_, set_, weights_ptr(), out, begin, end);
+    raise_by_backward_bounds(backward_, set_, out, begin, end);
     return true;
   }
 
@@ -72,6 +76,7 @@ class DspmQuery final : public PreparedQuery {
   Eigen::VectorXf mean_;
   Eigen::VectorXf weights_;
   Eigen::VectorXd weights_d_;
+  BackwardQuery backward_;
 };
 
 class DspmPca final : public Metric {

@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "features/velocity_histogram.hpp"
+#include "retrieval/subspace_error.hpp"
 
 namespace ps {
 
@@ -133,6 +134,33 @@ Expected<ModelSet> ModelSet::build(std::vector<RetrievalModel> models,
     int row = set.sample_offsets_[static_cast<std::size_t>(b)];
     for (int f : picks[static_cast<std::size_t>(b)]) {
       set.sampled_.row(row++) = models[static_cast<std::size_t>(b)].features.row(f);
+    }
+  }
+  if (!set.lane_bases_.empty()) {
+    constexpr int kProbes = kBackwardProbes;
+    set.lane_probes_.assign(static_cast<std::size_t>((n + kLanes - 1) / kLanes) * kProbes * kFeatureDims * kLanes, 0.0f);
+    for (int b = 0; b < n; ++b) {
+      const FeatureMatrix probes = spread_rows(
+          set.sampled_.middleRows(set.sample_offsets_[static_cast<std::size_t>(b)],
+                                  set.sample_offsets_[static_cast<std::size_t>(b) + 1] - set.sample_offsets_[static_cast<std::size_t>(b)]),
+          set.means_.col(b), kProbes);
+      float* block = set.lane_probes_.data() + static_cast<std::size_t>(b / kLanes) * kProbes * kFeatureDims * kLanes;
+      for (int p = 0; p < kProbes; ++p) {
+        // Fewer frames than probes: the last one again (the bound is a maximum).
+        const Eigen::Index r = std::min<Eigen::Index>(p, probes.rows() - 1);
+        for (int k = 0; k < kFeatureDims; ++k) block[(p * kFeatureDims + k) * kLanes + b % kLanes] = probes(r, k);
+      }
+    }
+  }
+  // The metrics read the subspaces from the set's own layout; each model keeps only
+  // the d components the set uses (the reference implementations read those).
+  for (RetrievalModel& m : models) {
+    const int k = std::min(d, m.pca.components());
+    if (m.pca.components() > k) {
+      Eigen::MatrixXf basis = m.pca.basis.leftCols(k);
+      Eigen::VectorXf variances = m.pca.variances.head(std::min<Eigen::Index>(k, m.pca.variances.size()));
+      m.pca.basis.swap(basis);  // frees the rest
+      m.pca.variances.swap(variances);
     }
   }
   set.models_ = std::move(models);

@@ -41,7 +41,8 @@ std::vector<int> sample_frames(int frames, int count, std::uint64_t seed);
 
 class ModelSet {
  public:
-  // Takes the models; fails on a malformed one (naming its position).
+  // Takes the models; fails on a malformed one (naming its position). Each model keeps
+  // only the subspace_dims components of its PCA that the set uses.
   static Expected<ModelSet> build(std::vector<RetrievalModel> models,
                                   const RetrievalSettings& settings);
 
@@ -69,10 +70,17 @@ class ModelSet {
   static constexpr int kLanes = 8;
   static constexpr int kMaxLaneDims = 8;
   bool has_lane_bases() const { return !lane_bases_.empty(); }
-  std::size_t lane_bases_floats() const { return lane_bases_.size(); }
+  std::size_t lane_bases_floats() const { return lane_bases_.size() + lane_probes_.size(); }
   int lane_blocks() const { return (size() + kLanes - 1) / kLanes; }
   const float* lane_bases(int block) const {
     return lane_bases_.data() + static_cast<std::size_t>(block) * kFeatureDims * dims_ * kLanes;
+  }
+  // With the lane bases: kBackwardProbes of each behaviour's sampled frames, spread far
+  // apart (spread_rows), for a lower bound on DSPM's backward direction; row p, entry
+  // k of behaviour g * kLanes + l at lane_probes(g)[(p * 42 + k) * kLanes + l].
+  static constexpr int kBackwardProbes = 4;
+  const float* lane_probes(int block) const {
+    return lane_probes_.data() + static_cast<std::size_t>(block) * kBackwardProbes * kFeatureDims * kLanes;
   }
   // Every behaviour's K sampled frames, contiguous: rows [sample_begin(b), +count).
   const FeatureMatrix& sampled() const { return sampled_; }
@@ -89,7 +97,7 @@ class ModelSet {
   int samples_ = 50;
   std::uint64_t seed_ = 0;
   Eigen::MatrixXf bases_, means_;
-  std::vector<float> lane_bases_;
+  std::vector<float> lane_bases_, lane_probes_;
   Eigen::MatrixXd histograms_, roots_;
   FeatureMatrix sampled_;
   std::vector<int> sample_offsets_;

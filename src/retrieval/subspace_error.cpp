@@ -17,47 +17,75 @@ using SmallMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, 0, kFeatur
 
 namespace {
 
-// max_reconstruction_error for a basis of Cols (Eigen::Dynamic up to MaxCols) columns:
-// with MaxCols fixed, every temporary has a fixed capacity and nothing is allocated.
-template <int MaxCols>
-double max_error_impl(const Eigen::Ref<const FeatureMatrix>& frames, const Eigen::Ref<const Eigen::MatrixXf>& basis,
-                      const Eigen::Ref<const Eigen::VectorXf>& mean, const Eigen::VectorXd* weights,
-                      double abandon_above) {
-  constexpr int kChunk = 16;  // rows per step, so abandoning saves work
-  constexpr int kMaxChunk = MaxCols == Eigen::Dynamic ? Eigen::Dynamic : kChunk;
-  using Basis = Eigen::Matrix<double, kFeatureDims, Eigen::Dynamic, 0, kFeatureDims, MaxCols>;
-  using Rows = Eigen::Matrix<double, Eigen::Dynamic, kFeatureDims, Eigen::RowMajor, kMaxChunk, kFeatureDims>;
-  using Coef = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxChunk, MaxCols>;
-  using Gram = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxCols, MaxCols>;
-  const Basis h = basis.cast<double>();
-  const Eigen::Matrix<double, 1, kFeatureDims> m = mean.transpose().cast<double>();
+// max_reconstruction_error for up to 8 basis columns, one row at a time with fixed-size
+// vectors: nothing is allocated, and the 42-long dot products and updates vectorise
+// (a blocked matrix product costs more in packing than in arithmetic at these sizes).
+double max_error_small(const Eigen::Ref<const FeatureMatrix>& frames, const Eigen::Ref<const Eigen::MatrixXf>& basis,
+                       const Eigen::Ref<const Eigen::VectorXf>& mean, const Eigen::VectorXd* weights,
+                       double abandon_above) {
+  using Vec = Eigen::Matrix<double, kFeatureDims, 1>;
+  using Tiny = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 8, 8>;
+  const int d = static_cast<int>(basis.cols());
+  Eigen::Matrix<double, kFeatureDims, 8> h = Eigen::Matrix<double, kFeatureDims, 8>::Zero();
+  h.leftCols(d) = basis.cast<double>();
+  const Vec m = mean.cast<double>();
   const double limit = abandon_above * abandon_above;
-  Eigen::LDLT<Gram> ldlt;
-  Basis wh;  // W H, weighted only
+  Eigen::Matrix<double, kFeatureDims, 8> wh;  // W H, weighted only
+  Tiny gram_inverse;
+  Vec w;
   if (weights != nullptr) {
-    wh = weights->asDiagonal() * h;
-    ldlt.compute(h.transpose() * wh);
+    w = *weights;
+    wh = w.asDiagonal() * h;
+    const Tiny gram = h.leftCols(d).transpose() * wh.leftCols(d);
+    gram_inverse = gram.ldlt().solve(Tiny::Identity(d, d));
   }
   double worst = 0.0;
-  Rows e, r;
-  Coef coef;
-  for (Eigen::Index first = 0; first < frames.rows(); first += kChunk) {
-    const Eigen::Index rows = std::min<Eigen::Index>(kChunk, frames.rows() - first);
-    e = frames.middleRows(first, rows).template cast<double>().rowwise() - m;
+  for (Eigen::Index row = 0; row < frames.rows(); ++row) {
+    const Vec e = frames.row(row).transpose().cast<double>() - m;
     // The residual itself rather than |e|^2 - |p|^2, which float bases (orthonormal
     // to ~1e-7 only) would turn into errors of ~1e-3 m for points inside the subspace.
+    Vec r = e;
+    double err2;
     if (weights == nullptr) {
-      coef.noalias() = e * h;
-      r = e;
-      r.noalias() -= coef * h.transpose();
-      worst = std::max(worst, r.rowwise().squaredNorm().maxCoeff());
+      for (int j = 0; j < d; ++j) r -= h.col(j).dot(e) * h.col(j);
+      err2 = r.squaredNorm();
     } else {
-      coef.noalias() = e * wh;  // rows x d: H^T W e per row
-      coef = ldlt.solve(coef.transpose()).transpose();
-      r = e;
-      r.noalias() -= coef * h.transpose();
-      worst = std::max(worst, (r.cwiseAbs2() * *weights).maxCoeff());
+      Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1> u(d);
+      for (int j = 0; j < d; ++j) u(j) = wh.col(j).dot(e);  // H^T W e
+      const Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 8, 1> coef = gram_inverse * u;
+      for (int j = 0; j < d; ++j) r -= coef(j) * h.col(j);
+      err2 = r.cwiseAbs2().dot(w);
     }
+    worst = std::max(worst, err2);
+    if (worst > limit) break;
+  }
+  return std::sqrt(std::max(0.0, worst));
+}
+
+double max_error_general(const Eigen::Ref<const FeatureMatrix>& frames, const Eigen::Ref<const Eigen::MatrixXf>& basis,
+                         const Eigen::Ref<const Eigen::VectorXf>& mean, const Eigen::VectorXd* weights,
+                         double abandon_above) {
+  const Eigen::MatrixXd h = basis.cast<double>();
+  const Eigen::RowVectorXd m = mean.transpose().cast<double>();
+  const double limit = abandon_above * abandon_above;
+  double worst = 0.0;
+  constexpr Eigen::Index kChunk = 16;  // rows per step, so abandoning saves work
+  for (Eigen::Index first = 0; first < frames.rows(); first += kChunk) {
+    const Eigen::Index rows = std::min(kChunk, frames.rows() - first);
+    const Eigen::MatrixXd e = frames.middleRows(first, rows).cast<double>().rowwise() - m;
+    Eigen::VectorXd err2;
+    if (weights == nullptr) {
+      const Eigen::MatrixXd r = e - (e * h) * h.transpose();
+      err2 = r.rowwise().squaredNorm();
+    } else {
+      const Eigen::MatrixXd u = (e * weights->asDiagonal()) * h;  // rows x d: H^T W e per row
+      const Eigen::MatrixXd g = h.transpose() * weights->asDiagonal() * h;
+      const Eigen::LDLT<Eigen::MatrixXd> ldlt(g);
+      const Eigen::MatrixXd coef = ldlt.solve(u.transpose());  // d x rows
+      const Eigen::MatrixXd r = e - coef.transpose() * h.transpose();
+      err2 = r.cwiseAbs2() * *weights;
+    }
+    worst = std::max(worst, err2.maxCoeff());
     if (worst > limit) break;
   }
   return std::sqrt(std::max(0.0, worst));
@@ -69,8 +97,8 @@ double max_reconstruction_error(const Eigen::Ref<const FeatureMatrix>& frames,
                                 const Eigen::Ref<const Eigen::MatrixXf>& basis,
                                 const Eigen::Ref<const Eigen::VectorXf>& mean,
                                 const Eigen::VectorXd* weights, double abandon_above) {
-  if (basis.cols() <= 8) return max_error_impl<8>(frames, basis, mean, weights, abandon_above);
-  return max_error_impl<Eigen::Dynamic>(frames, basis, mean, weights, abandon_above);
+  if (basis.cols() <= 8) return max_error_small(frames, basis, mean, weights, abandon_above);
+  return max_error_general(frames, basis, mean, weights, abandon_above);
 }
 
 FeatureMatrix spread_rows(const Eigen::Ref<const FeatureMatrix>& frames,

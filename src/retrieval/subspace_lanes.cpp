@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "retrieval/subspace_lanes.hpp"
@@ -123,6 +124,60 @@ ForwardBlock forward_block_for(int d) {
   }
 }
 
+// The backward bound for one lane block: the same algebra as forward_block with the
+// roles swapped (the rows vary by lane, the subspace is the query's, shared).
+template <int D>
+void backward_block(const BackwardQuery& q, const ModelSet& set, int g, double* out /* the block's */) {
+  const float* probes = set.lane_probes(g);
+  LaneF best = LaneF::Zero();
+  for (int p = 0; p < ModelSet::kBackwardProbes; ++p) {
+    const float* y = probes + p * kFeatureDims * kLanes;
+    LaneF u[D], self = LaneF::Zero();
+#pragma GCC unroll 8
+    for (int j = 0; j < D; ++j) u[j].setZero();
+    for (int k = 0; k < kFeatureDims; ++k) {
+      const LaneF z = Eigen::Map<const LaneF>(y + k * kLanes) - q.mean[k];
+      self += q.w[k] * z * z;
+#pragma GCC unroll 8
+      for (int j = 0; j < D; ++j) u[j] += q.wbasis[k * D + j] * z;  // H^T W z
+    }
+    LaneF quad = LaneF::Zero();
+    if (q.weighted) {
+      for (int i = 0; i < D; ++i) {
+        LaneF row = LaneF::Zero();
+        for (int j = 0; j < D; ++j) row += q.gram_inverse[i * D + j] * u[j];
+        quad += u[i] * row;
+      }
+    } else {
+#pragma GCC unroll 8
+      for (int j = 0; j < D; ++j) quad += u[j] * u[j];
+    }
+    // Rounding margin as forward_block's: 42-term float sums, the float basis'
+    // departure from orthonormality, and the weights' spread.
+    const LaneF tol = q.tolerance_scale * 1e-5f * (self + quad);
+    best = best.max(self - quad - tol);
+  }
+  for (int lane = 0; lane < std::min(kLanes, set.size() - g * kLanes); ++lane) {
+    out[lane] = std::max(out[lane], std::sqrt(static_cast<double>(best(lane))));
+  }
+}
+
+using BackwardBlock = void (*)(const BackwardQuery&, const ModelSet&, int, double*);
+
+BackwardBlock backward_block_for(int d) {
+  switch (d) {
+    case 1: return &backward_block<1>;
+    case 2: return &backward_block<2>;
+    case 3: return &backward_block<3>;
+    case 4: return &backward_block<4>;
+    case 5: return &backward_block<5>;
+    case 6: return &backward_block<6>;
+    case 7: return &backward_block<7>;
+    case 8: return &backward_block<8>;
+    default: return nullptr;
+  }
+}
+
 }  // namespace
 
 bool forward_lower_bounds_lanes(const ForwardProbe& probe, const ModelSet& set, std::span<double> out,
@@ -140,6 +195,50 @@ bool forward_lower_bounds_lanes(const ForwardProbe& probe, const ModelSet& set, 
     for (int b = std::max(first, begin); b < std::min({first + kLanes, end, set.size()}); ++b) {
       out[static_cast<std::size_t>(b)] = scratch[b - first];
     }
+  }
+  return true;
+}
+
+BackwardQuery prepare_backward(const Eigen::Ref<const Eigen::MatrixXf>& basis, const Eigen::Ref<const Eigen::VectorXf>& mean,
+                               const Eigen::VectorXf* weights) {
+  BackwardQuery q;
+  const int d = static_cast<int>(basis.cols());
+  q.dims = d;
+  if (d > ModelSet::kMaxLaneDims) return q;
+  const Eigen::VectorXf w = weights ? *weights : Eigen::VectorXf::Ones(kFeatureDims);
+  for (int k = 0; k < kFeatureDims; ++k) {
+    q.mean[k] = mean(k);
+    q.w[k] = w(k);
+    for (int j = 0; j < d; ++j) q.wbasis[k * d + j] = w(k) * basis(k, j);
+  }
+  if (weights != nullptr) {
+    q.weighted = true;
+    q.tolerance_scale = w.maxCoeff() / w.minCoeff();
+    const Eigen::MatrixXd h = basis.cast<double>();
+    Eigen::MatrixXd gram = h.transpose() * w.cast<double>().asDiagonal() * h;
+    for (int j = 0; j < d; ++j) {
+      if (gram(j, j) <= 1e-12) gram(j, j) = 1.0;  // a zero (padding) column
+    }
+    const Eigen::MatrixXd inverse = gram.ldlt().solve(Eigen::MatrixXd::Identity(d, d));
+    for (int i = 0; i < d; ++i) {
+      for (int j = 0; j < d; ++j) q.gram_inverse[i * d + j] = static_cast<float>(inverse(i, j));
+    }
+  }
+  return q;
+}
+
+bool raise_by_backward_bounds(const BackwardQuery& query, const ModelSet& set, std::span<double> out, int begin,
+                              int end) {
+  if (!set.has_lane_bases() || query.dims != set.subspace_dims()) return false;
+  const BackwardBlock kernel = backward_block_for(query.dims);
+  if (kernel == nullptr) return false;
+  double scratch[kLanes];
+  for (int g = begin / kLanes; g * kLanes < end; ++g) {
+    const int first = g * kLanes;
+    const int stop = std::min({first + kLanes, end, set.size()});
+    for (int b = first; b < first + kLanes; ++b) scratch[b - first] = b >= begin && b < stop ? out[static_cast<std::size_t>(b)] : 0.0;
+    kernel(query, set, g, scratch);
+    for (int b = std::max(first, begin); b < stop; ++b) out[static_cast<std::size_t>(b)] = scratch[b - first];
   }
   return true;
 }

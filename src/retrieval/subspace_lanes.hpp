@@ -26,4 +26,23 @@ struct ForwardProbe {
 bool forward_lower_bounds_lanes(const ForwardProbe& probe, const ModelSet& set, std::span<double> out,
                                 int begin, int end);
 
+// DSPM's backward direction: the query's subspace, prepared once per query.
+struct BackwardQuery {
+  int dims = 0;                             // d, at most ModelSet::kMaxLaneDims
+  float wbasis[kFeatureDims * 8] = {};      // W H_q, 42 x d row-major (zero columns past its rank)
+  float mean[kFeatureDims] = {};            // the query's mean
+  float w[kFeatureDims] = {};               // the weights (ones when unweighted)
+  float gram_inverse[8 * 8] = {};           // (H_q^T W H_q)^-1, d x d row-major, weighted only
+  bool weighted = false;
+  float tolerance_scale = 1;                // the weights' spread, max / min
+};
+BackwardQuery prepare_backward(const Eigen::Ref<const Eigen::MatrixXf>& basis, const Eigen::Ref<const Eigen::VectorXf>& mean,
+                               const Eigen::VectorXf* weights);
+
+// For behaviours [begin, end): out[b] = max(out[b], a lower bound on the largest error
+// of b's frames in the query's subspace, from ModelSet::lane_probes). False (nothing
+// done) without them.
+bool raise_by_backward_bounds(const BackwardQuery& query, const ModelSet& set, std::span<double> out, int begin,
+                              int end);
+
 }  // namespace ps
