@@ -1,5 +1,6 @@
 #include "app/query.hpp"
 
+#include <algorithm>
 #include <limits>
 
 #include <nlohmann/json.hpp>
@@ -45,6 +46,31 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
   }
   // The GP-LVM models, whatever settings `import --gplvm` trained them with (the
   // GP-LVM metrics refuse a set that lacks any, naming `import --gplvm`).
+  auto json = index.query_skeleton_json();
+  if (!json) return json.take_error();
+  auto skeletons = index.skeletons();
+  if (!skeletons) return skeletons.take_error();
+  std::optional<std::int64_t> first;
+  for (const auto& s : *skeletons) {
+    if (*json && s.definition == **json) first = s.id;
+  }
+  auto grouping = group_skeletons(*skeletons, first, kSkeletonGroupTolerance_m);
+  if (!grouping) return grouping.take_error();
+  // Each group's behaviours contiguous, in id order within it (one group: unchanged).
+  auto group_of = [&](const BehaviorEntry& b) {
+    const auto it = grouping->group_of.find(b.skeleton_id);
+    return it == grouping->group_of.end() ? 0 : it->second;
+  };
+  std::stable_sort(behaviors->begin(), behaviors->end(),
+                   [&](const BehaviorEntry& a, const BehaviorEntry& b) { return group_of(a) < group_of(b); });
+  loaded.groups = std::move(grouping->groups);
+  for (int b = 0; b < static_cast<int>(behaviors->size()); ++b) {
+    SkeletonGroup& group = loaded.groups[static_cast<std::size_t>(group_of((*behaviors)[static_cast<std::size_t>(b)]))];
+    if (group.end == 0) group.begin = b;
+    group.end = b + 1;
+  }
+  // The GP-LVM models, whatever settings `import --gplvm` trained them with (the
+  // GP-LVM metrics refuse a set that lacks any, naming `import --gplvm`).
   auto gplvm = index.gplvm_models("");
   if (!gplvm) return gplvm.take_error();
   std::vector<RetrievalModel> models;
@@ -70,9 +96,9 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
   if (!set) return set.take_error();
   loaded.set = std::make_unique<ModelSet>(std::move(*set));
   loaded.behaviors = std::move(*behaviors);
-  auto json = index.query_skeleton_json();
-  if (!json) return json.take_error();
-  if (*json) {
+  if (first) {
+    loaded.query_skeleton = loaded.groups.front().skeleton;
+  } else if (*json) {
     auto skeleton = skeleton_from_json(**json);
     if (!skeleton) return skeleton.take_error();
     loaded.query_skeleton = std::move(*skeleton);
@@ -141,30 +167,124 @@ Expected<FeatureMatrix> example_features(const std::filesystem::path& path,
   return features_of(*resampled, mapping);
 }
 
-Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const FeatureMatrix& query,
-                                          const QuerySettings& settings) {
-  auto metric = make_metric(settings.method, settings.retrieval);
-  if (!metric) return metric.take_error();
-  RetrievalModel model = make_model(query);
+namespace {
+
+// RankOptions of `settings` for a query whose automatic limb weights come from `model`
+// (null: leave the weights to the caller).
+Expected<RankOptions> rank_options(const QuerySettings& settings, const RetrievalModel* model) {
   RankOptions options;
   options.top_n = settings.top;
   options.jvh = settings.jvh;
   options.threads = settings.threads;
   if (settings.limbs == "auto") {
-    options.weights = auto_limb_weights(model.velocity_histogram);
+    if (model != nullptr) options.weights = auto_limb_weights(model->velocity_histogram);
   } else if (!settings.limbs.empty() && settings.limbs != "all") {
     auto limbs = parse_limbs(settings.limbs);
     if (!limbs) return limbs.take_error();
     options.weights = limb_weights(*limbs);
   }
-  auto matches = rank(model, *index.set, **metric, options);
-  if (!matches) return matches.take_error();
+  return options;
+}
+
+std::vector<QueryHit> hits_of(const LoadedIndex& index, const std::vector<Match>& matches) {
   std::vector<QueryHit> hits;
-  for (const Match& match : *matches) {
+  for (const Match& match : matches) {
     hits.push_back(QueryHit{static_cast<int>(hits.size()) + 1,
                             index.behaviors[static_cast<std::size_t>(match.index)], match});
   }
   return hits;
+}
+
+}  // namespace
+
+Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const FeatureMatrix& query,
+                                          const QuerySettings& settings) {
+  auto metric = make_metric(settings.method, settings.retrieval);
+  if (!metric) return metric.take_error();
+  RetrievalModel model = make_model(query);
+  auto options = rank_options(settings, &model);
+  if (!options) return options.take_error();
+  auto matches = rank(model, *index.set, **metric, *options);
+  if (!matches) return matches.take_error();
+  return hits_of(index, *matches);
+}
+
+Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, const Take& take,
+                                                  bool one_skeleton, const JointMapping* mapping) {
+  std::vector<RetrievalModel> models;
+  if (one_skeleton || index.groups.size() <= 1) {
+    auto features = take_features(take, index.query_skeleton, index.feature_fps, mapping);
+    if (!features) return features.take_error();
+    models.push_back(make_model(std::move(*features)));
+    return models;
+  }
+  for (const SkeletonGroup& group : index.groups) {
+    auto features = take_features(take, group.skeleton, index.feature_fps, mapping);
+    if (!features) return features.take_error();
+    models.push_back(make_model(std::move(*features)));
+  }
+  return models;
+}
+
+Expected<std::vector<Match>> rank_take(const LoadedIndex& index,
+                                       const std::vector<RetrievalModel>& models,
+                                       const Metric& metric, const RankOptions& options,
+                                       bool auto_limbs) {
+  if (models.empty() || (models.size() > 1 && models.size() != index.groups.size())) {
+    return make_error(ErrorKind::internal, "{} query models for {} skeleton groups", models.size(),
+                      index.groups.size());
+  }
+  RankOptions part = options;
+  part.begin = 0;
+  part.end = -1;
+  if (models.size() == 1) {
+    if (auto_limbs) part.weights = auto_limb_weights(models.front().velocity_histogram);
+    return rank(models.front(), *index.set, metric, part);
+  }
+  // Scores are per behaviour (rank.hpp), so the groups' lists merge by score; each
+  // group's top N holds every member of the merged top N.
+  std::vector<Match> merged;
+  for (std::size_t g = 0; g < models.size(); ++g) {
+    const SkeletonGroup& group = index.groups[g];
+    if (group.begin == group.end) continue;
+    part.begin = group.begin;
+    part.end = group.end;
+    if (auto_limbs) part.weights = auto_limb_weights(models[g].velocity_histogram);
+    auto matches = rank(models[g], *index.set, metric, part);
+    if (!matches) return matches.take_error();
+    merged.insert(merged.end(), matches->begin(), matches->end());
+  }
+  std::sort(merged.begin(), merged.end(), [](const Match& a, const Match& b) {
+    return a.score != b.score ? a.score > b.score : a.index < b.index;
+  });
+  if (options.top_n > 0 && merged.size() > static_cast<std::size_t>(options.top_n)) {
+    merged.resize(static_cast<std::size_t>(options.top_n));
+  }
+  return merged;
+}
+
+Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const Take& take,
+                                               const QuerySettings& settings,
+                                               const JointMapping* mapping) {
+  auto metric = make_metric(settings.method, settings.retrieval);
+  if (!metric) return metric.take_error();
+  auto options = rank_options(settings, nullptr);
+  if (!options) return options.take_error();
+  auto models = take_models(index, take, settings.one_skeleton, mapping);
+  if (!models) return models.take_error();
+  auto matches = rank_take(index, *models, **metric, *options, settings.limbs == "auto");
+  if (!matches) return matches.take_error();
+  return hits_of(index, *matches);
+}
+
+Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index,
+                                               const std::filesystem::path& take,
+                                               const QuerySettings& settings,
+                                               const JointMapping* mapping) {
+  if (!index.query_skeleton) return run_take_query(index, Take{}, settings, mapping);
+  auto read = read_take(take);
+  if (!read) return read.take_error();
+  return run_take_query(index, *read, settings, mapping);
 }
 
 }  // namespace ps

@@ -9,11 +9,13 @@
 #include <string>
 #include <vector>
 
+#include "app/skeleton_groups.hpp"
 #include "core/error.hpp"
 #include "features/feature_joints.hpp"
 #include "index/index.hpp"
 #include "io/read_options.hpp"
 #include "puppet/take_file.hpp"
+#include "retrieval/metric.hpp"
 #include "retrieval/model.hpp"
 #include "retrieval/rank.hpp"
 #include "retrieval/settings.hpp"
@@ -35,15 +37,21 @@ struct QuerySettings {
   // comma-separated list of limbs (retrieval/weights.hpp).
   std::string limbs = "auto";
   int threads = 1;
+  // Puppet takes: retarget onto the query skeleton only and rank every behaviour against
+  // that (as before skeleton groups), instead of onto each skeleton group's.
+  bool one_skeleton = false;
   RetrievalSettings retrieval;
 };
 
 // Everything a query needs from the index, loaded once (a session can run many
 // queries against it).
 struct LoadedIndex {
-  std::vector<BehaviorEntry> behaviors;  // parallel to the set's models
+  // Parallel to the set's models; each skeleton group's behaviours are contiguous, in
+  // the order of `groups` (one group: id order).
+  std::vector<BehaviorEntry> behaviors;
   std::unique_ptr<ModelSet> set;
-  std::shared_ptr<const Skeleton> query_skeleton;  // puppet takes are retargeted to it
+  std::shared_ptr<const Skeleton> query_skeleton;  // the first group's: --one-skeleton's
+  std::vector<SkeletonGroup> groups;  // at least one; the query skeleton's first
   double feature_fps = 30.0;
 };
 Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings);
@@ -72,5 +80,28 @@ struct QueryHit {
 
 Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const FeatureMatrix& query,
                                           const QuerySettings& settings);
+
+// A puppet take's query model retargeted onto each skeleton group's skeleton (in
+// LoadedIndex::groups order), or onto the query skeleton only with `one_skeleton`.
+Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, const Take& take,
+                                                  bool one_skeleton,
+                                                  const JointMapping* mapping = nullptr);
+
+// Each behaviour ranked against its own group's model (against the only model when
+// there is one), merged best first; options.begin/end are ignored. `auto_limbs`: each
+// model's automatic limb weights (weights.hpp) replace options.weights.
+Expected<std::vector<Match>> rank_take(const LoadedIndex& index,
+                                       const std::vector<RetrievalModel>& models,
+                                       const Metric& metric, const RankOptions& options,
+                                       bool auto_limbs);
+
+// A puppet take against the index: take_models, then rank_take with `settings`.
+Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const Take& take,
+                                               const QuerySettings& settings,
+                                               const JointMapping* mapping = nullptr);
+Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index,
+                                               const std::filesystem::path& take,
+                                               const QuerySettings& settings,
+                                               const JointMapping* mapping = nullptr);
 
 }  // namespace ps

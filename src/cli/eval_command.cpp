@@ -76,6 +76,9 @@ Run add_eval_command(CLI::App& app) {
   command->add_option("--dtw-band", args->settings.retrieval.dtw_band,
                       "DTW's Sakoe-Chiba band, a fraction of the longer sequence (1 = none)")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  command->add_flag("--one-skeleton", args->settings.one_skeleton,
+                    "retarget each take onto the index's query skeleton only, instead of onto each "
+                    "group of like-proportioned skeletons (query --one-skeleton)");
   command->add_option("-o,--out", args->out, "folder to write eval.md, eval.svg and eval.json into");
   command->add_flag("--json", args->json, "print JSON instead of markdown");
   add_input_options(*command, args->input);

@@ -70,6 +70,10 @@ Run add_query_command(CLI::App& app) {
   command->add_option("--seed", s.retrieval.seed, "seed of the DSPM frame draws")->capture_default_str();
   command->add_option("-j,--threads", s.threads, "threads for ranking")->capture_default_str()
       ->check(CLI::Range(1, 256));
+  command->add_flag("--one-skeleton", s.one_skeleton,
+                    "with --take or --device: retarget the take onto the index's query skeleton only, "
+                    "instead of onto each group of like-proportioned skeletons (each behaviour then "
+                    "compared with the take on its own group's skeleton)");
   command->add_flag("--json", args->json,
                     "print a JSON array, best first, of {id, score, clip, start_frame, end_frame, "
                     "fps, description, rank, distance}");
@@ -97,7 +101,7 @@ Run add_query_command(CLI::App& app) {
     auto loaded = load_index(*index, args->settings.retrieval);
     if (!loaded) return report(loaded.error());
 
-    Expected<FeatureMatrix> features = Error{};
+    Expected<std::vector<QueryHit>> hits = Error{};
     std::filesystem::path recorded;  // --device without --save: a temporary take, removed after
     if (live) {
       auto performance = record_performance(args->live);
@@ -106,11 +110,10 @@ Run add_query_command(CLI::App& app) {
                                           fmt::format("puppetsearch-query-{}.take.csv", ::getpid())
                                     : std::filesystem::path(args->save);
       if (auto written = write_take(*performance, recorded); !written) return report(written.error());
-      features = take_features(recorded, loaded->query_skeleton, loaded->feature_fps, nullptr);
+      hits = run_take_query(*loaded, recorded, args->settings);
       if (args->save.empty()) std::filesystem::remove(recorded);
     } else if (!args->take.empty()) {
-      features = take_features(resolve_input(args->take), loaded->query_skeleton,
-                               loaded->feature_fps, nullptr);
+      hits = run_take_query(*loaded, resolve_input(args->take), args->settings);
     } else {
       std::optional<std::pair<int, int>> range;
       if (!args->range.empty()) {
@@ -118,11 +121,11 @@ Run add_query_command(CLI::App& app) {
         if (!parsed) return report(parsed.error());
         range = *parsed;
       }
-      features = example_features(resolve_input(args->example), range, loaded->feature_fps,
-                                  args->input.read_options(), mapping_ptr);
+      auto features = example_features(resolve_input(args->example), range, loaded->feature_fps,
+                                       args->input.read_options(), mapping_ptr);
+      if (!features) return report(features.error());
+      hits = run_query(*loaded, *features, args->settings);
     }
-    if (!features) return report(features.error());
-    auto hits = run_query(*loaded, *features, args->settings);
     if (!hits) return report(hits.error());
 
     if (args->json) {

@@ -58,7 +58,8 @@ std::string eval_markdown(const EvalReport& report) {
   out += fmt::format("Index `{}`: {} behaviours, {:.0f} s; {} targets performed", report.db, report.behaviours,
                      report.database_s, report.targets.size());
   if (report.twins > 0) out += fmt::format(" ({} have a second copy in the index, which also counts as a hit)", report.twins);
-  out += fmt::format(". Take to features: {:.2f} ms per query (median).\n\n", report.median_features_ms);
+  out += fmt::format(". Take to features: {:.2f} ms per query (median), retargeted onto {} skeleton group{}.\n\n",
+                     report.median_features_ms, report.skeleton_groups, report.skeleton_groups == 1 ? "" : "s");
   out += "| method | limbs | mean rank | median rank | top 1 | top 5 | top 10 | ms per query | paper mean rank (Table 2) | paper top 5 / top 10 (Table 1) |\n";
   out += "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& c : report.configs) {
@@ -180,6 +181,7 @@ std::string eval_json(const EvalReport& report) {
   out["targets"] = report.targets.size();
   out["twins"] = report.twins;
   out["median_features_ms"] = report.median_features_ms;
+  out["skeleton_groups"] = report.skeleton_groups;
   out["skipped"] = report.skipped;
   auto& configs = out["configs"] = nlohmann::json::array();
   for (const auto& c : report.configs) {

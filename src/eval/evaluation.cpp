@@ -120,13 +120,13 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
       continue;
     }
     const auto started = std::chrono::steady_clock::now();
-    auto features = take_features(performance->take, index.query_skeleton, index.feature_fps, settings.mapping);
-    if (!features) {
-      skip(features.error());
+    auto models = take_models(index, performance->take, settings.one_skeleton, settings.mapping);
+    if (!models) {
+      skip(models.error());
       continue;
     }
-    const RetrievalModel query = make_model(std::move(*features));
     feature_times.push_back(ms_since(started));
+    report.skeleton_groups = static_cast<int>(models->size());
 
     TargetOutcome outcome;
     outcome.behaviour = target;
@@ -137,14 +137,13 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
     for (std::size_t c = 0; c < configs.size(); ++c) {
       RankOptions options;
       options.jvh = configs[c].jvh;
-      if (configs[c].auto_limbs) options.weights = auto_limb_weights(query.velocity_histogram);
       options.top_n = 10;
       const auto timed = std::chrono::steady_clock::now();
-      auto top = rank(query, *index.set, *metrics[c], options);
+      auto top = rank_take(index, *models, *metrics[c], options, configs[c].auto_limbs);
       times[c].push_back(ms_since(timed));
       if (!top) return top.take_error();
       options.top_n = 0;
-      auto all = rank(query, *index.set, *metrics[c], options);
+      auto all = rank_take(index, *models, *metrics[c], options, configs[c].auto_limbs);
       if (!all) return all.take_error();
       int position = static_cast<int>(all->size());
       for (std::size_t r = 0; r < all->size(); ++r) {

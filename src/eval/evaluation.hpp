@@ -1,7 +1,8 @@
 // `eval`: retrieval accuracy with the simulated puppeteer (puppeteer.hpp), the
 // objective counterpart of the paper's Tables 1, 2 and 5. Every target behaviour is
 // performed once (the puppeteer reads only that behaviour's own motion file), the take
-// goes through the whole query path (retargeting onto the index's skeleton, features)
+// goes through the whole query path (retargeting onto each skeleton group's skeleton,
+// features)
 // and is ranked by every configuration; a target's rank is the position of its first
 // hit. Hits: the target itself and, when a trial is in the index twice (the CMU trials
 // staged both as ASF/AMC and as BVH), the other copy's behaviours that cover at least
@@ -38,6 +39,9 @@ struct EvalSettings {
   RetrievalSettings retrieval;      // as load_index used
   ReadOptions read;                 // for reading the targets' motion files
   const JointMapping* mapping = nullptr;
+  // Retarget each take onto the query skeleton only, not onto each skeleton group's
+  // (QuerySettings::one_skeleton).
+  bool one_skeleton = false;
 };
 
 struct TargetOutcome {
@@ -63,7 +67,8 @@ struct EvalReport {
   std::vector<ConfigOutcome> configs;
   std::vector<TargetOutcome> targets;
   std::vector<std::string> skipped;  // targets that could not be performed, and why
-  double median_features_ms = 0;     // take -> retargeted clip -> features, per query
+  double median_features_ms = 0;     // take -> retargeted clips -> features, per query
+  int skeleton_groups = 1;           // query models per take (1 with one_skeleton)
 };
 
 // `progress(done, total)` after each target.

@@ -287,8 +287,8 @@ Expected<std::vector<ClipEntry>> Index::clips() const {
 
 Expected<std::vector<BehaviorEntry>> Index::behaviors() const {
   auto query = db_.prepare(
-      "SELECT b.id, b.clip_id, c.path, b.start_frame, b.end_frame, c.fps, b.description "
-      "FROM behaviors b JOIN clips c ON c.id = b.clip_id ORDER BY b.id");
+      "SELECT b.id, b.clip_id, c.path, b.start_frame, b.end_frame, c.fps, b.description, "
+      "c.skeleton_id FROM behaviors b JOIN clips c ON c.id = b.clip_id ORDER BY b.id");
   if (!query) return query.take_error();
   std::vector<BehaviorEntry> out;
   for (;;) {
@@ -298,7 +298,8 @@ Expected<std::vector<BehaviorEntry>> Index::behaviors() const {
     out.push_back(BehaviorEntry{query->column_int(0), query->column_int(1), query->column_text(2),
                                 static_cast<int>(query->column_int(3)),
                                 static_cast<int>(query->column_int(4)), query->column_double(5),
-                                query->column_text(6)});
+                                query->column_text(6),
+                                query->column_int(7)});
   }
   return out;
 }
@@ -377,6 +378,23 @@ Expected<std::optional<std::string>> Index::query_skeleton_json() const {
   if (!row) return row.take_error();
   if (!*row) return std::optional<std::string>{};
   return std::optional<std::string>{query->column_text(0)};
+}
+
+Expected<std::vector<SkeletonEntry>> Index::skeletons() const {
+  auto query = db_.prepare(
+      "SELECT s.id, s.name, s.definition, COUNT(b.id) FROM skeletons s "
+      "JOIN clips c ON c.skeleton_id = s.id JOIN behaviors b ON b.clip_id = c.id "
+      "GROUP BY s.id ORDER BY s.id");
+  if (!query) return query.take_error();
+  std::vector<SkeletonEntry> out;
+  for (;;) {
+    auto row = query->step();
+    if (!row) return row.take_error();
+    if (!*row) break;
+    out.push_back(SkeletonEntry{query->column_int(0), query->column_text(1), query->column_text(2),
+                                static_cast<int>(query->column_int(3))});
+  }
+  return out;
 }
 
 Status Index::set_query_skeleton(const std::string& skeleton_name) {

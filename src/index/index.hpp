@@ -48,6 +48,15 @@ struct BehaviorEntry {
   double fps = 0;       // the source's frame rate
   std::string description;
   double duration_s() const { return fps > 0 ? (end_frame - start_frame) / fps : 0.0; }
+  std::int64_t skeleton_id = 0;  // its clip's skeleton (SkeletonEntry::id)
+};
+
+// A skeleton some behaviours use.
+struct SkeletonEntry {
+  std::int64_t id = 0;
+  std::string name;
+  std::string definition;  // the runtime skeleton as JSON (ClipRecord::skeleton_json)
+  int behaviors = 0;       // how many behaviours' clips use it
 };
 
 // One behaviour as retrieval needs it.
@@ -109,6 +118,8 @@ class Index {
   // set_query_skeleton, else that of the most common subject's clips.
   Expected<std::optional<std::string>> query_skeleton_json() const;
   Status set_query_skeleton(const std::string& skeleton_name);
+  // Every skeleton used by at least one behaviour, in id order.
+  Expected<std::vector<SkeletonEntry>> skeletons() const;
 
   Status close() { return db_.close(); }
   const sql::Database& database() const { return db_; }

@@ -75,7 +75,12 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   if (options.threads < 1 || options.threads > 256) {
     return make_error(ErrorKind::usage, "threads must be in [1, 256], got {}", options.threads);
   }
-  const int n = set.size();
+  const int begin = options.begin, end = options.end < 0 ? set.size() : options.end;
+  if (begin < 0 || begin > end || end > set.size()) {
+    return make_error(ErrorKind::usage, "behaviour range [{}, {}) is not within the set's {}", begin, end,
+                      set.size());
+  }
+  const int n = end - begin;  // how many are ranked
   const std::size_t top = options.top_n <= 0 ? static_cast<std::size_t>(n)
                                              : std::min<std::size_t>(static_cast<std::size_t>(options.top_n),
                                                                      static_cast<std::size_t>(n));
@@ -84,19 +89,20 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
 
   if (auto usable = metric.check(set); !usable) return usable.take_error();
   const auto prepared = metric.prepare(query, set, weights);
-  std::vector<double> bounds(static_cast<std::size_t>(n));
+  std::vector<double> bounds(static_cast<std::size_t>(set.size()));
   const int threads = std::min(options.threads, std::max(1, n / kMinPerThread));
   {
     // The bounds are most of a query's work: split them in parts between the threads
     // when the metric can (each part a run of behaviours, so each product stays batched).
     const int part = std::max(kMinPerThread, (n + 4 * threads - 1) / (4 * threads));
-    if (threads == 1 || !prepared->lower_bounds_part(bounds, 0, std::min(part, n))) {
+    if ((threads == 1 && n == set.size()) ||
+        !prepared->lower_bounds_part(bounds, begin, std::min(begin + part, end))) {
       prepared->lower_bounds(bounds);
     } else {
-      std::atomic<int> next{part};
+      std::atomic<int> next{begin + part};
       run_on_threads(threads, [&] {
-        for (int begin = next.fetch_add(part); begin < n; begin = next.fetch_add(part)) {
-          prepared->lower_bounds_part(bounds, begin, std::min(begin + part, n));
+        for (int from = next.fetch_add(part); from < end; from = next.fetch_add(part)) {
+          prepared->lower_bounds_part(bounds, from, std::min(from + part, end));
         }
       });
     }
@@ -115,10 +121,10 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
     return room < -1e-12 ? -1.0 : room <= 0 ? 0.0 : std::sqrt(room / alpha);
   };
   // Most promising first: by the score the lower bound allows.
-  std::vector<double> upper(static_cast<std::size_t>(n));
-  for (int b = 0; b < n; ++b) upper[static_cast<std::size_t>(b)] = score_of(b, bounds[static_cast<std::size_t>(b)]);
+  std::vector<double> upper(static_cast<std::size_t>(set.size()));
+  for (int b = begin; b < end; ++b) upper[static_cast<std::size_t>(b)] = score_of(b, bounds[static_cast<std::size_t>(b)]);
   std::vector<int> order(static_cast<std::size_t>(n));
-  std::iota(order.begin(), order.end(), 0);
+  std::iota(order.begin(), order.end(), begin);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
     const double ua = upper[static_cast<std::size_t>(a)], ub = upper[static_cast<std::size_t>(b)];
     return ua != ub ? ua > ub : a < b;

@@ -33,6 +33,9 @@ struct RankOptions {
   bool jvh = false;         // combine with the joint velocity histogram (eq. 9-11)
   Eigen::VectorXf weights;  // empty, or 42 positive per-dimension weights (weights.hpp)
   int threads = 1;          // for the exact evaluations
+  // Rank only behaviours [begin, end) of the set (end < 0: to the last); Match::index
+  // stays an index into the whole set.
+  int begin = 0, end = -1;
 };
 
 struct Match {

@@ -70,7 +70,7 @@ Expected<json> parse_body(const httplib::Request& req) {
   }
 }
 
-// method, jvh, limbs and top of a request body, with query --json's defaults.
+// method, jvh, limbs, top and one_skeleton of a request body, with query --json's defaults.
 Expected<QuerySettings> query_settings(const json& body) {
   QuerySettings settings;
   try {
@@ -78,6 +78,7 @@ Expected<QuerySettings> query_settings(const json& body) {
     settings.jvh = body.value("jvh", settings.jvh);
     settings.limbs = body.value("limbs", settings.limbs);
     settings.top = body.value("top", settings.top);
+    settings.one_skeleton = body.value("one_skeleton", settings.one_skeleton);
   } catch (const json::exception& e) {
     return make_error(ErrorKind::usage, "bad query option: {}", e.what());
   }
@@ -103,10 +104,9 @@ Expected<std::vector<QueryHit>> query_take(WebServer::State& s, const Take& take
     return make_error(ErrorKind::usage, "the performance lasts {:.3f} s; a query needs at least {} s",
                       length_s, kMinQuerySeconds);
   }
-  auto features = s.poser.take_joints(take, s.loaded.feature_fps);
-  if (!features) return features.take_error();
+  // Retargeted onto each skeleton group's skeleton (s.poser's is only for drawing).
   std::lock_guard lock(s.query_mutex);
-  return run_query(s.loaded, *features, settings);
+  return run_take_query(s.loaded, take, settings);
 }
 
 std::optional<BehaviorEntry> find_behavior(WebServer::State& s, const std::string& id_text) {

@@ -1,0 +1,239 @@
+// Skeleton groups on real data: the staged skeletons' proportions, an index of AMC and
+// BVH trials split into CMU groups and a BVH group, puppet takes ranked per group (a
+// take made from a BVH behaviour finds it), and a one-skeleton index ranked exactly as
+// without groups.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <iostream>
+
+#include "app/import.hpp"
+#include "app/query.hpp"
+#include "io/motion_file.hpp"
+#include "puppet/retarget.hpp"
+#include "retrieval/metric.hpp"
+#include "support/data.hpp"
+
+namespace ps {
+namespace {
+
+Eigen::VectorXf tpose_of(const std::string& file) {
+  auto clip = read_motion(test::cmu(file));
+  EXPECT_TRUE(clip) << clip.error().describe();
+  auto features = tpose_features(clip->skeleton);
+  EXPECT_TRUE(features) << features.error().describe();
+  return *features;
+}
+
+TEST(SkeletonProportions, CmuSubjectsAreNearerEachOtherThanTheBvhConversions) {
+  const auto bvh = tpose_of("bvh-daz/13/13_11.bvh");
+  // Every cgspeed conversion has the same skeleton.
+  EXPECT_LT(proportion_difference_m(bvh, tpose_of("bvh-daz/07/07_05.bvh")), 1e-4);
+  // One trial of every staged subject (its ASF skeleton).
+  std::vector<std::pair<std::string, Eigen::VectorXf>> subjects;
+  for (const auto& asf : test::data_files(".asf")) {
+    for (const auto& entry : std::filesystem::directory_iterator(asf.parent_path())) {
+      if (entry.path().extension() != ".amc") continue;
+      subjects.emplace_back(asf.stem().string(), tpose_of("asf-amc/" + asf.stem().string() + "/" +
+                                                          entry.path().filename().string()));
+      break;
+    }
+  }
+  ASSERT_GE(subjects.size(), 10u);
+  double cmu_largest = 0, bvh_smallest = 1e9;
+  for (const auto& [name, a] : subjects) {
+    std::string row;
+    for (const auto& [other, b] : subjects) {
+      const double d = proportion_difference_m(a, b);
+      if (name != other) {
+        EXPECT_GT(d, 0.0);  // the subjects' skeletons do differ
+      }
+      cmu_largest = std::max(cmu_largest, d);
+      row += fmt::format(" {:4.1f}", 100 * d);
+    }
+    const double from_bvh = proportion_difference_m(a, bvh);
+    bvh_smallest = std::min(bvh_smallest, from_bvh);
+    std::cout << "[ tpose cm ] " << name << ":" << row << " | bvh " << fmt::format("{:4.1f}", 100 * from_bvh) << "\n";
+  }
+  // The subjects spread over up to 11 cm, the BVH skeleton 17 cm or more from each.
+  EXPECT_GT(bvh_smallest, 2 * kSkeletonGroupTolerance_m);
+  EXPECT_LT(cmu_largest + 0.05, bvh_smallest);
+}
+
+class SkeletonGroupsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = std::filesystem::temp_directory_path() / ("ps_groups_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    // Subjects 2 and 13's ASF/AMC trials and BVH trials of subjects 12 and 13 (five of
+    // subject 13's staged both ways).
+    ImportSettings settings;
+    settings.inputs = {test::cmu("asf-amc/02"), test::cmu("asf-amc/13"), test::cmu("bvh-daz/12"),
+                       test::cmu("bvh-daz/13")};
+    settings.db = dir_ / "both.db";
+    auto report = run_import(settings, nullptr);
+    ASSERT_TRUE(report) << report.error().describe();
+    ASSERT_EQ(report->failed, 0);
+    ImportSettings one;
+    one.inputs = {test::cmu("asf-amc/14")};
+    one.db = dir_ / "one.db";
+    report = run_import(one, nullptr);
+    ASSERT_TRUE(report) << report.error().describe();
+    ASSERT_EQ(report->failed, 0);
+  }
+  static void TearDownTestSuite() { std::filesystem::remove_all(dir_); }
+
+  static LoadedIndex load(const std::string& name) {
+    auto index = Index::open(dir_ / name, false);
+    EXPECT_TRUE(index);
+    auto loaded = load_index(*index, RetrievalSettings{});
+    EXPECT_TRUE(loaded) << loaded.error().describe();
+    return std::move(*loaded);
+  }
+
+  static inline std::filesystem::path dir_;
+};
+
+bool is_bvh(const BehaviorEntry& b) { return std::filesystem::path(b.clip).extension() == ".bvh"; }
+
+TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
+  const LoadedIndex index = load("both.db");
+  ASSERT_GE(index.groups.size(), 2u);
+  EXPECT_EQ(index.groups.front().skeleton, index.query_skeleton);
+  int covered = 0;
+  for (const auto& group : index.groups) {
+    EXPECT_EQ(group.begin, covered);
+    EXPECT_LT(group.begin, group.end);
+    covered = group.end;
+    // A group holds one format's skeletons only; the first (the query skeleton's) CMU's.
+    const bool bvh = is_bvh(index.behaviors[static_cast<std::size_t>(group.begin)]);
+    for (int b = group.begin; b < group.end; ++b) EXPECT_EQ(is_bvh(index.behaviors[static_cast<std::size_t>(b)]), bvh);
+    if (&group == &index.groups.front()) {
+      EXPECT_FALSE(bvh);
+    }
+  }
+  EXPECT_EQ(covered, index.set->size());
+  EXPECT_EQ(index.behaviors.size(), static_cast<std::size_t>(index.set->size()));
+
+  // rank() over a group's range is the full ranking restricted to it.
+  const auto& b = index.behaviors[static_cast<std::size_t>(index.groups[1].begin)];
+  auto clip = read_motion(b.clip);
+  ASSERT_TRUE(clip);
+  auto part = slice(*clip, b.start_frame, b.end_frame);
+  ASSERT_TRUE(part);
+  auto take = take_from_human_clip(*part);
+  ASSERT_TRUE(take);
+  auto models = take_models(index, *take, true);
+  ASSERT_TRUE(models);
+  auto metric = make_metric("dspm-pca", RetrievalSettings{});
+  ASSERT_TRUE(metric);
+  RankOptions options;
+  options.top_n = 0;
+  options.jvh = true;
+  const auto all = rank(models->front(), *index.set, **metric, options);
+  ASSERT_TRUE(all);
+  options.begin = index.groups[1].begin;
+  options.end = index.groups[1].end;
+  options.top_n = 5;
+  const auto some = rank(models->front(), *index.set, **metric, options);
+  ASSERT_TRUE(some);
+  std::vector<Match> expected;
+  for (const auto& m : *all) {
+    if (m.index >= options.begin && m.index < options.end && expected.size() < 5) expected.push_back(m);
+  }
+  ASSERT_EQ(some->size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ((*some)[i].index, expected[i].index);
+    EXPECT_DOUBLE_EQ((*some)[i].score, expected[i].score);
+  }
+  options.begin = 3;
+  options.end = 2;
+  EXPECT_FALSE(rank(models->front(), *index.set, **metric, options));
+}
+
+TEST_F(SkeletonGroupsTest, ATakeMadeExactlyFromABvhBehaviourFindsItOnItsOwnSkeleton) {
+  const LoadedIndex index = load("both.db");
+  int tried = 0, grouped = 0, single = 0, grouped_ranks = 0, single_ranks = 0;
+  for (std::size_t i = 0; i < index.behaviors.size(); ++i) {
+    const auto& b = index.behaviors[i];
+    if (!is_bvh(b)) continue;
+    auto clip = read_motion(b.clip);
+    ASSERT_TRUE(clip);
+    auto part = slice(*clip, b.start_frame, b.end_frame);
+    ASSERT_TRUE(part);
+    auto take = take_from_human_clip(*part);  // undistorted
+    ASSERT_TRUE(take) << take.error().describe();
+    // A hit: the behaviour or its AMC twin (the same trial, overlapping in time).
+    auto hit = [&](const BehaviorEntry& h) {
+      if (h.id == b.id) return true;
+      const auto stem = [](const std::string& p) { return std::filesystem::path(p).stem().string(); };
+      const double overlap = std::min(h.end_frame / h.fps, b.end_frame / b.fps) -
+                             std::max(h.start_frame / h.fps, b.start_frame / b.fps);
+      return stem(h.clip) == stem(b.clip) && overlap >= 0.5 * std::min(h.duration_s(), b.duration_s());
+    };
+    QuerySettings settings;
+    settings.method = "dspm-pca";
+    settings.jvh = true;
+    settings.limbs = "all";
+    settings.top = 100000;
+    for (const bool one : {false, true}) {
+      settings.one_skeleton = one;
+      const auto hits = run_take_query(index, *take, settings);
+      ASSERT_TRUE(hits) << hits.error().describe();
+      int position = 0;
+      while (position < static_cast<int>(hits->size()) && !hit((*hits)[static_cast<std::size_t>(position)].behavior)) ++position;
+      (one ? single_ranks : grouped_ranks) += position + 1;
+      // The merged top 3 is the head of the merged full ranking.
+      QuerySettings top3 = settings;
+      top3.top = 3;
+      const auto head = run_take_query(index, *take, top3);
+      ASSERT_TRUE(head);
+      ASSERT_EQ(head->size(), 3u);
+      for (std::size_t r = 0; r < 3; ++r) EXPECT_EQ((*head)[r].behavior.id, (*hits)[r].behavior.id);
+      (one ? single : grouped) += position < 3 ? 1 : 0;
+    }
+    ++tried;
+  }
+  std::cout << "[ takes ] of " << tried << " BVH behaviours, in the top 3: " << grouped
+            << " with skeleton groups, " << single << " on the query skeleton only (ranks summed "
+            << grouped_ranks << " and " << single_ranks << ")\n";
+  ASSERT_GE(tried, 10);
+  EXPECT_GE(grouped * 10, tried * 9);
+  EXPECT_GE(grouped, single + tried / 5);
+  EXPECT_LT(grouped_ranks * 2, single_ranks);
+}
+
+TEST_F(SkeletonGroupsTest, AOneSkeletonIndexRanksAsWithoutGroups) {
+  const LoadedIndex index = load("one.db");
+  ASSERT_EQ(index.groups.size(), 1u);
+  EXPECT_EQ(index.groups.front().begin, 0);
+  EXPECT_EQ(index.groups.front().end, index.set->size());
+  for (std::size_t i = 1; i < index.behaviors.size(); ++i) EXPECT_LT(index.behaviors[i - 1].id, index.behaviors[i].id);
+  for (std::size_t i = 0; i < index.behaviors.size(); i += 7) {
+    const auto& b = index.behaviors[i];
+    auto clip = read_motion(b.clip);
+    ASSERT_TRUE(clip);
+    auto part = slice(*clip, b.start_frame, b.end_frame);
+    ASSERT_TRUE(part);
+    auto take = take_from_human_clip(*part);
+    ASSERT_TRUE(take);
+    QuerySettings settings;  // the defaults: DTW + Jvh, automatic limbs
+    settings.top = 20;
+    const auto grouped = run_take_query(index, *take, settings);
+    ASSERT_TRUE(grouped) << grouped.error().describe();
+    auto features = take_features(*take, index.query_skeleton, index.feature_fps);
+    ASSERT_TRUE(features);
+    const auto plain = run_query(index, *features, settings);
+    ASSERT_TRUE(plain);
+    ASSERT_EQ(grouped->size(), plain->size());
+    for (std::size_t r = 0; r < plain->size(); ++r) {
+      EXPECT_EQ((*grouped)[r].behavior.id, (*plain)[r].behavior.id);
+      EXPECT_EQ((*grouped)[r].match.score, (*plain)[r].match.score);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ps
