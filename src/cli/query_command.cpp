@@ -91,6 +91,10 @@ Run add_query_command(CLI::App& app) {
     if (!args->range.empty() && args->example.empty()) {
       return report(make_error(ErrorKind::usage, "--range goes with --example"));
     }
+    if (args->settings.one_skeleton && !args->example.empty()) {
+      return report(make_error(ErrorKind::usage,
+                               "--one-skeleton goes with --take or --device (an example clip keeps its own skeleton)"));
+    }
     if (auto valid = args->settings.retrieval.validate(); !valid) return report(valid.error());
     JointMapping mapping;
     auto mapped = args->input.load_mapping(mapping);

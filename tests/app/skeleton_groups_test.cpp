@@ -8,10 +8,14 @@
 
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "app/import.hpp"
 #include "app/query.hpp"
+#include "cli/run_cli.hpp"
 #include "io/motion_file.hpp"
 #include "puppet/retarget.hpp"
+#include "puppet/take_file.hpp"
 #include "retrieval/metric.hpp"
 #include "support/data.hpp"
 
@@ -203,6 +207,38 @@ TEST_F(SkeletonGroupsTest, ATakeMadeExactlyFromABvhBehaviourFindsItOnItsOwnSkele
   EXPECT_GE(grouped * 10, tried * 9);
   EXPECT_GE(grouped, single + tried / 5);
   EXPECT_LT(grouped_ranks * 2, single_ranks);
+}
+
+TEST_F(SkeletonGroupsTest, QueryCommandTakesOneSkeleton) {
+  const LoadedIndex index = load("both.db");
+  const auto& b = index.behaviors[static_cast<std::size_t>(index.groups.back().begin)];
+  auto clip = read_motion(b.clip);
+  ASSERT_TRUE(clip);
+  auto part = slice(*clip, b.start_frame, b.end_frame);
+  ASSERT_TRUE(part);
+  auto take = take_from_human_clip(*part);
+  ASSERT_TRUE(take);
+  const auto path = dir_ / "bvh.take.csv";
+  ASSERT_TRUE(write_take(*take, path));
+  const std::string query = "query --db " + (dir_ / "both.db").string() + " --take " + path.string() +
+                            " --method dspm-pca --limbs all --top 5 --json";
+  for (const bool one : {false, true}) {
+    QuerySettings settings;
+    settings.method = "dspm-pca";
+    settings.limbs = "all";
+    settings.top = 5;
+    settings.one_skeleton = one;
+    const auto expected = run_take_query(index, path, settings);
+    ASSERT_TRUE(expected) << expected.error().describe();
+    const CliRun cli = run(query + (one ? " --one-skeleton" : ""));
+    ASSERT_EQ(cli.status, 0) << cli.err;
+    const auto hits = nlohmann::json::parse(cli.out);
+    ASSERT_EQ(hits.size(), expected->size());
+    for (std::size_t r = 0; r < hits.size(); ++r) {
+      EXPECT_EQ(hits[r]["id"].get<std::int64_t>(), (*expected)[r].behavior.id) << one << " " << r;
+    }
+  }
+  EXPECT_EQ(run("query --db " + (dir_ / "both.db").string() + " --example " + b.clip + " --one-skeleton").status, 2);
 }
 
 TEST_F(SkeletonGroupsTest, AOneSkeletonIndexRanksAsWithoutGroups) {

@@ -75,6 +75,29 @@ TEST_F(EvaluationTest, RanksReproduceAndTwinsCount) {
   EXPECT_TRUE(differs);
 }
 
+TEST_F(EvaluationTest, TakesGoOntoEachSkeletonGroupUnlessOneSkeleton) {
+  auto index = Index::open(dir_ / "index.db", false);
+  ASSERT_TRUE(index);
+  auto loaded = load_index(*index, {});
+  ASSERT_TRUE(loaded) << loaded.error().describe();
+  ASSERT_EQ(loaded->groups.size(), 2u);  // subject 13's ASF skeleton and the BVH one
+  EvalSettings settings;
+  settings.configs = {{"dtw", true, true}};
+  settings.targets = 6;
+  auto grouped = evaluate(*loaded, settings);
+  ASSERT_TRUE(grouped) << grouped.error().describe();
+  EXPECT_EQ(grouped->skeleton_groups, 2);
+  settings.one_skeleton = true;
+  auto one = evaluate(*loaded, settings);
+  ASSERT_TRUE(one) << one.error().describe();
+  EXPECT_EQ(one->skeleton_groups, 1);
+  ASSERT_EQ(one->targets.size(), grouped->targets.size());
+  for (std::size_t i = 0; i < one->targets.size(); ++i) {
+    EXPECT_EQ(one->targets[i].behaviour, grouped->targets[i].behaviour);  // the same performances
+  }
+  EXPECT_NE(eval_markdown(*grouped).find("onto 2 skeleton groups"), std::string::npos);
+}
+
 TEST_F(EvaluationTest, CommandWritesMarkdownSvgAndJson) {
   const auto out = dir_ / "report";
   const CliRun eval = run("eval --db " + (dir_ / "index.db").string() +

@@ -63,13 +63,11 @@ TEST_F(ServerTest, QueryFromAnUploadedTakeMatchesTheLibrary) {
     ASSERT_TRUE(loaded);
     const auto path = dir_ / "q.take.csv";
     ASSERT_TRUE(write_file_atomic(path, take));
-    auto features = take_features(path, loaded->query_skeleton, loaded->feature_fps);
-    ASSERT_TRUE(features);
     QuerySettings settings;
     settings.method = method;
     settings.jvh = method == "dspm-pca";
     settings.top = 5;
-    auto expected = run_query(*loaded, *features, settings);
+    auto expected = run_take_query(*loaded, path, settings);
     ASSERT_TRUE(expected);
     for (std::size_t i = 0; i < 5; ++i) {
       EXPECT_EQ(hits[i]["id"].get<std::int64_t>(), (*expected)[i].behavior.id) << method << " " << i;
@@ -81,6 +79,12 @@ TEST_F(ServerTest, QueryFromAnUploadedTakeMatchesTheLibrary) {
   ASSERT_TRUE(limbs);
   EXPECT_EQ(limbs->status, 200) << limbs->body;
   EXPECT_EQ(json::parse(limbs->body).size(), 10u);
+  // One skeleton in this index: one_skeleton ranks the same.
+  auto grouped = post("/api/query", {{"take", take}, {"top", 5}});
+  auto one = post("/api/query", {{"take", take}, {"top", 5}, {"one_skeleton", true}});
+  ASSERT_TRUE(grouped && one);
+  ASSERT_EQ(one->status, 200) << one->body;
+  EXPECT_EQ(json::parse(one->body), json::parse(grouped->body));
   auto bad = post("/api/query", {{"take", take}, {"limbs", "tail"}});
   ASSERT_TRUE(bad);
   EXPECT_EQ(bad->status, 400);
