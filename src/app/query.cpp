@@ -242,7 +242,11 @@ Expected<std::vector<Match>> rank_take(const LoadedIndex& index,
     return rank(models.front(), *index.set, metric, part);
   }
   // Scores are per behaviour (rank.hpp), so the groups' lists merge by score; each
-  // group's top N holds every member of the merged top N.
+  // group's top N holds every member of the merged top N, and once N are merged a
+  // later group need not return what scores below the N-th.
+  const auto better = [](const Match& a, const Match& b) {
+    return a.score != b.score ? a.score > b.score : a.index < b.index;
+  };
   std::vector<Match> merged;
   for (std::size_t g = 0; g < models.size(); ++g) {
     const SkeletonGroup& group = index.groups[g];
@@ -253,12 +257,11 @@ Expected<std::vector<Match>> rank_take(const LoadedIndex& index,
     auto matches = rank(models[g], *index.set, metric, part);
     if (!matches) return matches.take_error();
     merged.insert(merged.end(), matches->begin(), matches->end());
-  }
-  std::sort(merged.begin(), merged.end(), [](const Match& a, const Match& b) {
-    return a.score != b.score ? a.score > b.score : a.index < b.index;
-  });
-  if (options.top_n > 0 && merged.size() > static_cast<std::size_t>(options.top_n)) {
-    merged.resize(static_cast<std::size_t>(options.top_n));
+    std::sort(merged.begin(), merged.end(), better);
+    if (options.top_n > 0 && merged.size() >= static_cast<std::size_t>(options.top_n)) {
+      merged.resize(static_cast<std::size_t>(options.top_n));
+      part.min_score = merged.back().score;
+    }
   }
   return merged;
 }

@@ -131,7 +131,7 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   });
 
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  auto threshold = [&]() { return best.size() < top ? -kInf : best.back().score; };
+  auto threshold = [&]() { return best.size() < top ? options.min_score : best.back().score; };
   auto insert = [&](const Match& match) {
     if (best.size() == top && !better(match, best.back())) return;
     best.insert(std::upper_bound(best.begin(), best.end(), match, better), match);
@@ -162,6 +162,7 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
       const double limit = tau == -kInf ? kInf : distance_limit(b, tau) * (1.0 + 1e-9) + 1e-12;
       const double distance = limit < 0 ? kInf : prepared->distance(b, limit);
       if (!std::isfinite(distance)) continue;
+      if (score_of(b, distance) < options.min_score) continue;
       Match match;
       match.index = b;
       match.distance = distance;

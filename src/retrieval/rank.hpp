@@ -18,6 +18,7 @@
 // evaluated exactly; the result is the same as evaluating all of them.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include <Eigen/Core>
@@ -36,6 +37,9 @@ struct RankOptions {
   // Rank only behaviours [begin, end) of the set (end < 0: to the last); Match::index
   // stays an index into the whole set.
   int begin = 0, end = -1;
+  // Behaviours scoring below this are left out (and pruned early): the score another
+  // ranking's N-th best already reached, when rankings of parts are merged.
+  double min_score = -std::numeric_limits<double>::infinity();
 };
 
 struct Match {

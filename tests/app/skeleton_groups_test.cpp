@@ -152,6 +152,15 @@ TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
     EXPECT_EQ((*some)[i].index, expected[i].index);
     EXPECT_DOUBLE_EQ((*some)[i].score, expected[i].score);
   }
+  // min_score leaves out what scores below it.
+  options.begin = 0;
+  options.end = -1;
+  options.top_n = 10;
+  options.min_score = (*all)[2].score;
+  const auto above = rank(models->front(), *index.set, **metric, options);
+  ASSERT_TRUE(above);
+  ASSERT_EQ(above->size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ((*above)[i].index, (*all)[i].index);
   options.begin = 3;
   options.end = 2;
   EXPECT_FALSE(rank(models->front(), *index.set, **metric, options));
