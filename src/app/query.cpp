@@ -44,8 +44,7 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
                  "PATH...`",
                  index.path().string(), 0, 0};
   }
-  // The GP-LVM models, whatever settings `import --gplvm` trained them with (the
-  // GP-LVM metrics refuse a set that lacks any, naming `import --gplvm`).
+  // Skeleton groups, the query skeleton's first (skeleton_groups.hpp).
   auto json = index.query_skeleton_json();
   if (!json) return json.take_error();
   auto skeletons = index.skeletons();
