@@ -52,8 +52,8 @@ Run add_import_command(CLI::App& app) {
   command->add_option("--fps", args->fps, "index frame rate for a new index (default 30)")
       ->check(CLI::Range(1.0, 240.0));
   command->add_option("--query-skeleton", args->query_skeleton,
-                      "skeleton name puppet queries are retargeted to (default: the most common "
-                      "subject's)");
+                      "skeleton name whose group puppet queries are retargeted to first, and the "
+                      "only one with query --one-skeleton (default: the most common subject's)");
   command->add_flag("-q,--quiet", args->quiet, "no progress output, only errors and the summary");
   auto& seg = args->segmentation;
   command->add_option("--segment-window", seg.model_window_s,
