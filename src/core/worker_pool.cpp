@@ -8,6 +8,7 @@ WorkerPool::~WorkerPool() {
   {
     const std::lock_guard<std::mutex> guard(lock_);
     stopping_ = true;
+    published_.store(~std::uint64_t{0}, std::memory_order_release);
   }
   wake_.notify_all();
   for (auto& worker : workers_) worker.join();
@@ -27,10 +28,7 @@ void WorkerPool::worker_loop() {
       // within microseconds, and waking a sleeping thread costs more than that.
       guard.unlock();
       const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
-      while (std::chrono::steady_clock::now() < until) {
-        std::this_thread::yield();
-        const std::lock_guard<std::mutex> peek(lock_);
-        if ((generation_ != seen && unclaimed_ > 0) || stopping_) break;
+      while (published_.load(std::memory_order_acquire) == seen && std::chrono::steady_clock::now() < until) {
       }
       guard.lock();
       wake_.wait(guard, [&] { return (generation_ != seen && unclaimed_ > 0) || stopping_; });
@@ -43,7 +41,9 @@ void WorkerPool::worker_loop() {
     guard.unlock();
     (*job)();
     guard.lock();
-    if (--running_ == 0 && unclaimed_ == 0) finished_.notify_all();
+    --running_;
+    outstanding_.fetch_sub(1, std::memory_order_release);
+    if (running_ == 0 && unclaimed_ == 0) finished_.notify_all();
   }
 }
 
@@ -65,10 +65,17 @@ void WorkerPool::run(int threads, const std::function<void()>& work) {
     while (static_cast<int>(workers_.size()) < threads - 1) workers_.emplace_back([this] { worker_loop(); });
     job_ = &work;
     unclaimed_ = threads - 1;
+    outstanding_.store(threads - 1, std::memory_order_relaxed);
     ++generation_;
+    published_.store(generation_, std::memory_order_release);
   }
   wake_.notify_all();
   work();
+  // The workers' parts usually end within microseconds of this one; sleeping on the
+  // condition variable and being woken would cost more than that.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(500);
+  while (outstanding_.load(std::memory_order_acquire) > 0 && std::chrono::steady_clock::now() < until) {
+  }
   std::unique_lock<std::mutex> guard(lock_);
   finished_.wait(guard, [&] { return unclaimed_ == 0 && running_ == 0; });
   job_ = nullptr;

@@ -3,6 +3,7 @@
 // threads, which costs tens of microseconds each on these machines.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
@@ -36,6 +37,8 @@ class WorkerPool {
   std::vector<std::thread> workers_;
   const std::function<void()>* job_ = nullptr;
   std::uint64_t generation_ = 0;
+  std::atomic<std::uint64_t> published_{0};  // generation_, readable without the lock (spinning)
+  std::atomic<int> outstanding_{0};          // calls of the current run not yet returned
   int unclaimed_ = 0;  // calls of the current job not yet taken by a worker
   int running_ = 0;    // calls taken and not yet returned
   bool stopping_ = false;

@@ -7,6 +7,7 @@
 // trace and Frobenius norm; the exact eigenvalue is only solved for candidates.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -77,17 +78,84 @@ constexpr int kSmall = 8;
 using BasisD = Eigen::Matrix<double, kFeatureDims, Eigen::Dynamic, 0, kFeatureDims, kSmall>;
 using TinyD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmall, kSmall>;
 
+// 1 - largest eigenvalue of the symmetric m (eigenvalues in [0, 1]), as the smallest
+// eigenvalue of N = I - m by inverse iteration with N's Cholesky factor: a few 5 x 5
+// triangular solves where an eigensolver costs microseconds. The Rayleigh quotient
+// converges fast when that eigenvalue is well apart from the next, the usual case near
+// the top of a ranking; nullopt (use an eigensolver) when N is singular or iteration
+// is slow.
+template <class Square>
+std::optional<double> smallest_eigenvalue_of_complement(const Square& m) {
+  const Eigen::Index n = m.rows();
+  const Square complement = Square::Identity(n, n) - m;
+  const Eigen::LLT<Square> llt(complement);
+  if (llt.info() != Eigen::Success) return std::nullopt;
+  using Vec = Eigen::Matrix<double, Square::RowsAtCompileTime, 1, 0, Square::MaxRowsAtCompileTime, 1>;
+  Vec v = Vec::Constant(n, 1.0 / std::sqrt(static_cast<double>(n)));
+  double mu = v.dot(complement * v);
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    v = llt.solve(v);
+    v.normalize();
+    const double next = v.dot(complement * v);
+    const bool converged = std::abs(next - mu) <= 1e-14 + 1e-12 * std::abs(next);
+    mu = next;
+    if (converged) return std::clamp(mu, 0.0, 1.0);
+  }
+  return std::nullopt;
+}
+
+// The exact distance with K known at compile time (K = the query's and the behaviour's
+// rank, the usual case): every product is fixed-size and vectorised. The scaled basis
+// is made orthonormal in double through its Gram matrix G = U^T U, as H U^-1.
+template <int K>
+double fixed_distance(const Eigen::MatrixXd& query, const Eigen::Ref<const Eigen::MatrixXf>& basis,
+                      const Eigen::VectorXd& root) {
+  using Basis = Eigen::Matrix<double, kFeatureDims, K>;
+  using Square = Eigen::Matrix<double, K, K>;
+  Basis h = basis.cast<double>();
+  if (root.size()) h = root.asDiagonal() * h;
+  const Basis q = query;
+  const Eigen::LLT<Square> llt(h.transpose() * h);
+  if (llt.info() != Eigen::Success) return -1.0;  // singular: the caller falls back
+  Square c = q.transpose() * h;
+  llt.matrixU().template solveInPlace<Eigen::OnTheRight>(c);
+  const Square m = c.transpose() * c;
+  if (const auto smallest = smallest_eigenvalue_of_complement(m)) return *smallest;
+  const Eigen::SelfAdjointEigenSolver<Square> solver(m, Eigen::EigenvaluesOnly);
+  return 1.0 - std::clamp(solver.eigenvalues().maxCoeff(), 0.0, 1.0);
+}
+
+using FixedDistance = double (*)(const Eigen::MatrixXd&, const Eigen::Ref<const Eigen::MatrixXf>&,
+                                 const Eigen::VectorXd&);
+
+FixedDistance fixed_distance_for(int k) {
+  switch (k) {
+    case 1: return &fixed_distance<1>;
+    case 2: return &fixed_distance<2>;
+    case 3: return &fixed_distance<3>;
+    case 4: return &fixed_distance<4>;
+    case 5: return &fixed_distance<5>;
+    case 6: return &fixed_distance<6>;
+    case 7: return &fixed_distance<7>;
+    case 8: return &fixed_distance<8>;
+    default: return nullptr;
+  }
+}
+
 using LaneF = Eigen::Array<float, ModelSet::kLanes, 1>;
 using LaneD = Eigen::Array<double, ModelSet::kLanes, 1>;
 
 // The bounds of lower_bounds_part for the kLanes behaviours of one lane block at once,
-// each SIMD lane a behaviour (ModelSet::lane_bases): C = Q^T W^1/2 H_b in float, then
-// in double the whitening by the scaled basis' Gram matrix (weighted only), M = C^T C,
-// and the two bounds above. `q` is the scaled query, 42 x D row-major with zero
-// columns past its rank; `w` null or the 42 weights. A behaviour's missing columns are
-// zero: M is padded with zero rows and columns, which leaves both bounds valid.
+// each SIMD lane a behaviour (ModelSet::lane_bases): C = Q^T W^1/2 H_b, the whitening
+// by the scaled basis' Gram matrix (weighted only), M = C^T C and the two bounds above,
+// in float except the largest-eigenvalue bound's trace and Frobenius norm (its square
+// root would magnify float rounding); the Cholesky is backward stable, so float
+// rounding moves the smallest eigenvalue by ~1e-7, far inside the margin. `q` is the
+// scaled query, 42 x D row-major with zero columns past its rank; `w` null or the 42
+// weights, `margin_scale` their spread. A behaviour's missing columns are zero: M is
+// padded with zero rows and columns, which leaves both bounds valid.
 template <int D>
-void lane_block_bounds(const float* block, const float* q, const float* w, double* out) {
+void lane_block_bounds(const float* block, const float* q, const float* w, float margin_scale, double* out) {
   LaneF c[D][D];
   // Two basis columns at a time: 2 D accumulators stay in registers (the unrolled
   // loops keep them there) and each broadcast query entry feeds two products.
@@ -116,95 +184,93 @@ void lane_block_bounds(const float* block, const float* q, const float* w, doubl
       if (pair) c[i][j + 1] = acc1[i];
     }
   }
-  LaneD cd[D][D];
-  for (int i = 0; i < D; ++i) {
-    for (int j = 0; j < D; ++j) cd[i][j] = c[i][j].template cast<double>();
-  }
   if (w != nullptr) {
     // G = H_b^T W H_b = L L^T, then C <- C L^-T (the scaled basis made orthonormal).
-    LaneD g[D][D];
+    LaneF g[D][D];
     for (int a = 0; a < D; ++a) {
       for (int b = a; b < D; ++b) g[a][b].setZero();
     }
     for (int k = 0; k < kFeatureDims; ++k) {
-      LaneD h[D];
-      for (int j = 0; j < D; ++j) {
-        h[j] = Eigen::Map<const LaneF>(block + (k * D + j) * ModelSet::kLanes).template cast<double>();
-      }
+      LaneF h[D];
+#pragma GCC unroll 8
+      for (int j = 0; j < D; ++j) h[j] = Eigen::Map<const LaneF>(block + (k * D + j) * ModelSet::kLanes);
       for (int a = 0; a < D; ++a) {
-        const LaneD wh = w[k] * h[a];
+        const LaneF wh = w[k] * h[a];
         for (int b = a; b < D; ++b) g[a][b] += wh * h[b];
       }
     }
-    LaneD l[D][D], inverse_diag[D];  // divisions are slow: one per column
+    LaneF l[D][D], inverse_diag[D];  // divisions are slow: one per column
     for (int j = 0; j < D; ++j) {
-      LaneD diag = g[j][j];
+      LaneF diag = g[j][j];
       for (int m = 0; m < j; ++m) diag -= l[j][m] * l[j][m];
-      diag = (diag > 1e-12).select(diag, LaneD::Ones());  // a missing (zero) column
+      diag = (diag > 1e-12f).select(diag, LaneF::Ones());  // a missing (zero) column
       inverse_diag[j] = diag.sqrt().inverse();
       for (int i = j + 1; i < D; ++i) {
-        LaneD v = g[j][i];
+        LaneF v = g[j][i];
         for (int m = 0; m < j; ++m) v -= l[i][m] * l[j][m];
         l[i][j] = v * inverse_diag[j];
       }
     }
     for (int i = 0; i < D; ++i) {
       for (int j = 0; j < D; ++j) {
-        LaneD v = cd[i][j];
-        for (int m = 0; m < j; ++m) v -= cd[i][m] * l[j][m];
-        cd[i][j] = v * inverse_diag[j];
+        LaneF v = c[i][j];
+        for (int m = 0; m < j; ++m) v -= c[i][m] * l[j][m];
+        c[i][j] = v * inverse_diag[j];
       }
     }
   }
-  LaneD m[D][D];
+  LaneF m[D][D];
   LaneD trace = LaneD::Zero(), frob2 = LaneD::Zero();
   for (int a = 0; a < D; ++a) {
     for (int b = a; b < D; ++b) {
-      LaneD v = LaneD::Zero();
-      for (int i = 0; i < D; ++i) v += cd[i][a] * cd[i][b];
+      LaneF v = LaneF::Zero();
+#pragma GCC unroll 8
+      for (int i = 0; i < D; ++i) v += c[i][a] * c[i][b];
       m[a][b] = v;
       m[b][a] = v;
-      frob2 += (a == b ? 1.0 : 2.0) * v * v;
+      const LaneD vd = v.template cast<double>();
+      frob2 += (a == b ? 1.0 : 2.0) * vd * vd;
+      if (a == b) trace += vd;
     }
-    trace += m[a][a];
   }
   // Largest eigenvalue bound (largest_eigenvalue_bound, n = D) and the distance from it.
   const LaneD t = trace / D;
   const LaneD spread = ((D - 1) * (frob2 / D - t * t)).max(0.0).sqrt();
   const LaneD largest = (t + spread).min(trace);
-  LaneD lower = (1.0 - (largest + 1e-4).min(1.0)).max(0.0);
+  LaneD lower = (1.0 - (largest + 1e-4 * margin_scale).min(1.0)).max(0.0);
   // Smallest eigenvalue of N = (1 + shift) I - M (smallest_eigenvalue_bound), by lanes;
   // a lane whose N is not positive definite keeps the bound above.
-  constexpr double kShift = 1e-5, kMargin = 2e-5;
-  LaneD valid = LaneD::Ones();  // 1 where N is positive definite so far
-  LaneD n[D][D], inverse_pivot[D];
+  constexpr float kShift = 1e-5f, kMargin = 2e-5f;
+  LaneF valid = LaneF::Ones();  // 1 where N is positive definite so far
+  LaneF n[D][D], inverse_pivot[D];
   for (int j = 0; j < D; ++j) {
-    LaneD diag = (1.0 + kShift) - m[j][j];
+    LaneF diag = (1.0f + kShift) - m[j][j];
     for (int k = 0; k < j; ++k) diag -= n[j][k] * n[j][k];
-    valid = (diag > 0.0).select(valid, LaneD::Zero());
-    inverse_pivot[j] = (diag > 0.0).select(diag, LaneD::Ones()).sqrt().inverse();
+    valid = (diag > 0.0f).select(valid, LaneF::Zero());
+    inverse_pivot[j] = (diag > 0.0f).select(diag, LaneF::Ones()).sqrt().inverse();
     for (int i = j + 1; i < D; ++i) {
-      LaneD v = -m[i][j];
+      LaneF v = -m[i][j];
       for (int k = 0; k < j; ++k) v -= n[i][k] * n[j][k];
       n[i][j] = v * inverse_pivot[j];
     }
   }
-  LaneD trace_inverse = LaneD::Zero();
+  LaneF trace_inverse = LaneF::Zero();
   for (int col = 0; col < D; ++col) {
-    LaneD x[D];
+    LaneF x[D];
     for (int i = col; i < D; ++i) {
-      LaneD v = LaneD::Constant(i == col ? 1.0 : 0.0);
+      LaneF v = LaneF::Constant(i == col ? 1.0f : 0.0f);
       for (int k = col; k < i; ++k) v -= n[i][k] * x[k];
       x[i] = v * inverse_pivot[i];
       trace_inverse += x[i] * x[i];
     }
   }
-  const LaneD smallest = (1.0 / trace_inverse - kShift - kMargin).max(0.0);
-  lower = (valid > 0.5).select(lower.max(smallest), lower);
+  const LaneD smallest =
+      (1.0 / trace_inverse.template cast<double>() - kShift - kMargin * margin_scale).max(0.0);
+  lower = (valid > 0.5f).template cast<double>().select(lower.max(smallest), lower);
   for (int lane = 0; lane < ModelSet::kLanes; ++lane) out[lane] = lower(lane);
 }
 
-using LaneBlockBounds = void (*)(const float*, const float*, const float*, double*);
+using LaneBlockBounds = void (*)(const float*, const float*, const float*, float, double*);
 
 LaneBlockBounds lane_block_bounds_for(int d) {
   switch (d) {
@@ -233,6 +299,7 @@ class MsmQuery final : public PreparedQuery {
     q = orthonormal(q);
     query_ = q;
     if (q.cols() <= kSmall) query_small_ = q;
+    fixed_distance_ = fixed_distance_for(static_cast<int>(q.cols()));
     const int d = set.subspace_dims();
     if (set.has_lane_bases() && k <= d) lane_kernel_ = lane_block_bounds_for(d);
     if (lane_kernel_ != nullptr) {
@@ -242,7 +309,10 @@ class MsmQuery final : public PreparedQuery {
         const float scale = root_.size() ? static_cast<float>(root_(r)) : 1.0f;
         for (int i = 0; i < k; ++i) lane_query_[static_cast<std::size_t>(r * d + i)] = static_cast<float>(q(r, i)) * scale;
       }
-      if (weights != nullptr) lane_weights_ = *weights;
+      if (weights != nullptr) {
+        lane_weights_ = *weights;
+        lane_margin_scale_ = weights->maxCoeff() / weights->minCoeff();
+      }
     }
   }
 
@@ -254,7 +324,7 @@ class MsmQuery final : public PreparedQuery {
       const float* w = lane_weights_.size() ? lane_weights_.data() : nullptr;
       double lanes[kLanes];
       for (int g = begin / kLanes; g * kLanes < end; ++g) {
-        lane_kernel_(set_.lane_bases(g), lane_query_.data(), w, lanes);
+        lane_kernel_(set_.lane_bases(g), lane_query_.data(), w, lane_margin_scale_, lanes);
         for (int l = 0; l < kLanes; ++l) {
           const int b = g * kLanes + l;
           if (b >= begin && b < end) out[static_cast<std::size_t>(b)] = lanes[l];
@@ -307,6 +377,11 @@ class MsmQuery final : public PreparedQuery {
     const int d = set_.subspace_dims();
     const int kb = set_.rank(b);
     if (kb == 0 || query_.cols() == 0) return 1.0;
+    if (kb == query_.cols() && fixed_distance_ != nullptr) {
+      // Negative: the basis' Gram matrix is singular; the general paths below cope.
+      const double distance = fixed_distance_(query_, set_.bases().middleCols(static_cast<Eigen::Index>(b) * d, kb), root_);
+      if (distance >= 0) return distance;
+    }
     if (kb <= kSmall && query_.cols() <= kSmall) {
       // The usual case without a heap allocation: the scaled basis made orthonormal in
       // double through its Gram matrix G = U^T U, H U^-1.
@@ -316,7 +391,9 @@ class MsmQuery final : public PreparedQuery {
       if (llt.info() == Eigen::Success) {
         TinyD c = query_small_.transpose().lazyProduct(h);
         llt.matrixU().solveInPlace<Eigen::OnTheRight>(c);
-        const Eigen::SelfAdjointEigenSolver<TinyD> solver(c.transpose().lazyProduct(c), Eigen::EigenvaluesOnly);
+        const TinyD m = c.transpose().lazyProduct(c);
+        if (const auto smallest = smallest_eigenvalue_of_complement(m)) return *smallest;
+        const Eigen::SelfAdjointEigenSolver<TinyD> solver(m, Eigen::EigenvaluesOnly);
         return 1.0 - std::clamp(solver.eigenvalues().maxCoeff(), 0.0, 1.0);
       }
     }
@@ -335,10 +412,12 @@ class MsmQuery final : public PreparedQuery {
   const ModelSet& set_;
   Eigen::MatrixXd query_;  // 42 x k, orthonormal (in the scaled space when weighted)
   BasisD query_small_;     // the same when k <= kSmall
+  FixedDistance fixed_distance_ = nullptr;  // for behaviours of the query's rank
   Eigen::VectorXd root_;   // sqrt of the weights, empty when unweighted
   LaneBlockBounds lane_kernel_ = nullptr;  // null: the general path below
   std::vector<float> lane_query_;
   Eigen::VectorXf lane_weights_;
+  float lane_margin_scale_ = 1;  // the weights' spread: the float whitening's error grows with it
 };
 
 class Msm final : public Metric {
