@@ -58,7 +58,7 @@ void print_ranges(const std::vector<FeatureMatrix>& windows) {
       double best = 1e300;
       for (int b = 0; b < set->size(); ++b) {
         if (b == q) continue;
-        const double d = reference_distance(name, set->model(q), *set, b, settings, nullptr);
+        const double d = reference_distance(name, set->as_query(q), *set, b, settings, nullptr);
         all.push_back(d);
         best = std::min(best, d);
       }

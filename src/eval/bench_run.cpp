@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/measure.hpp"
+#include "puppet/take_file.hpp"
 #include "retrieval/metric.hpp"
 #include "retrieval/reference.hpp"
 
@@ -26,7 +27,7 @@ double model_bytes(const ModelSet& set) {
   }
   bytes += static_cast<double>(set.bases().size() + set.means().size() + set.sampled().size() +
                                  set.lane_bases_floats()) * 4;
-  bytes += static_cast<double>(set.histograms().size() + set.histogram_roots().size()) * 8;
+  bytes += static_cast<double>(set.histograms().size() + set.histogram_roots().size()) * 4;
   return bytes;
 }
 
@@ -57,7 +58,7 @@ Expected<ModelSet> grow_model_set(const ModelSet& set, int count, std::uint64_t 
   for (int i = 0; i < count; ++i) {
     const RetrievalModel& source = set.model(i % set.size());
     if (i < set.size()) {
-      models.push_back(source);
+      models.push_back(set.as_query(i));
       continue;
     }
     // Another performer: body size within 10%, 1 cm of noise per coordinate.
@@ -66,7 +67,7 @@ Expected<ModelSet> grow_model_set(const ModelSet& set, int count, std::uint64_t 
     for (Eigen::Index k = 0; k < features.size(); ++k) {
       features.data()[k] = features.data()[k] * scale + static_cast<float>(0.02 * (random.uniform() - 0.5));
     }
-    models.push_back(make_model(std::move(features)));
+    models.push_back(make_model(std::move(features), settings.subspace_dims));  // no more than the set keeps
   }
   return ModelSet::build(std::move(models), settings);
 }
@@ -104,10 +105,33 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     take_ms.push_back(ms_since(start));
   }
   report.median_take_ms = median(take_ms);
+  std::vector<double> model_ms;
+  for (const auto& take : takes) {
+    auto features = take_features(take, index.query_skeleton, index.feature_fps);
+    if (!features) return features.take_error();
+    const auto start = Clock::now();
+    const RetrievalModel model = make_model(std::move(*features));
+    model_ms.push_back(ms_since(start));
+  }
+  report.median_model_ms = median(model_ms);
+  // A real query retargets the take onto every skeleton group of the index (the grown
+  // copies below keep no skeletons, so the rows use the query skeleton's alone): the
+  // cost of that step over the index as loaded, file read included.
+  report.skeleton_groups = std::max<int>(1, static_cast<int>(index.groups.size()));
+  std::vector<double> group_ms;
+  for (const auto& take : takes) {
+    const auto start = Clock::now();
+    auto read = read_take(take);
+    if (!read) return read.take_error();
+    auto models = take_models(index, *read, false);
+    if (!models) return models.take_error();
+    group_ms.push_back(ms_since(start));
+  }
+  report.median_groups_take_ms = median(group_ms);
   // One query over the whole path, the take file read, retargeted and modelled each
   // time, ranked by `ranker`; its time in ms.
-  // Also the time from the query's features on (its model and the ranking), which is
-  // what the metric itself costs.
+  // Also the ranking's own time (from the query's model to its top 10), which is what
+  // the metric itself costs.
   struct QueryTime {
     double total_ms, rank_ms;
   };
@@ -116,8 +140,9 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     auto features = take_features(takes[static_cast<std::size_t>(q) % takes.size()], index.query_skeleton,
                                   index.feature_fps);
     if (!features) return features.take_error();
+    const RetrievalModel model = make_model(std::move(*features));
     const auto ranking_start = Clock::now();
-    if (auto ranked = ranker(make_model(std::move(*features))); !ranked) return ranked.take_error();
+    if (auto ranked = ranker(model); !ranked) return ranked.take_error();
     return QueryTime{ms_since(start), ms_since(ranking_start)};
   };
 
@@ -181,10 +206,16 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
 
 std::string bench_table(const BenchReport& report) {
   std::string out = fmt::format(
-      "{} behaviours: features {:.1f} MB (float32), ranking data {:.1f} MB ({:.2f}x); take to features {:.2f} ms "
-      "of every query\n\n",
+      "{} behaviours: features {:.1f} MB (float32), ranking data {:.1f} MB ({:.2f}x); of every query, take file "
+      "to features {:.2f} ms and the query's model (PCA, histogram) {:.2f} ms\n\n",
       report.behaviors, report.features_mb, report.model_set_mb, report.model_set_mb / std::max(report.features_mb, 1e-9),
-      report.median_take_ms);
+      report.median_take_ms, report.median_model_ms);
+  if (report.skeleton_groups > 1) {
+    out += fmt::format(
+        "The index's behaviours come from {} skeleton groups: a query retargets its take onto each, {:.2f} ms "
+        "from take file to query models (not in the rows below, which use one skeleton).\n\n",
+        report.skeleton_groups, report.median_groups_take_ms);
+  }
   out += "| method | threads | median ms | of which ranking ms | reference ms | speed-up | paper |\n"
          "|---|---:|---:|---:|---:|---:|---|\n";
   for (const auto& row : report.rows) {

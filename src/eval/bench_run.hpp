@@ -34,7 +34,7 @@ struct BenchRow {
   int threads = 1;
   int behaviors = 0;
   double median_ms = 0;       // the whole path, take file to top 10
-  double rank_median_ms = 0;  // of it, from the query's features on: its model and the ranking
+  double rank_median_ms = 0;  // of it, the ranking alone: from the query's model to the top 10
   std::optional<double> baseline_median_ms;  // single-threaded reference, whole path
 };
 
@@ -43,6 +43,9 @@ struct BenchReport {
   double features_mb = 0;    // the behaviours' float32 features
   double model_set_mb = 0;   // what the ranking keeps in memory (features included)
   double median_take_ms = 0; // take file -> features, part of every row's time
+  double median_model_ms = 0;       // the query's model (PCA, histogram), part of every row's time
+  int skeleton_groups = 1;          // of the index as loaded
+  double median_groups_take_ms = 0; // take file -> a query model per skeleton group
   std::vector<BenchRow> rows;
 };
 

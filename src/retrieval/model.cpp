@@ -98,27 +98,22 @@ Expected<ModelSet> ModelSet::build(std::vector<RetrievalModel> models,
   set.sample_offsets_.assign(1, 0);
   std::vector<std::vector<int>> picks(static_cast<std::size_t>(n));
   for (int b = 0; b < n; ++b) {
-    const RetrievalModel& m = models[static_cast<std::size_t>(b)];
+    RetrievalModel& m = models[static_cast<std::size_t>(b)];
     const int k = std::min(d, m.pca.components());
     set.ranks_.push_back(k);
     set.bases_.middleCols(static_cast<Eigen::Index>(b) * d, k) = m.pca.basis.leftCols(k);
+    // The set's layout is where the metrics read the subspace: the model keeps only
+    // its mean, so that a large set does not hold every basis twice.
+    m.pca.basis.resize(kFeatureDims, 0);
+    m.pca.variances.resize(0);
     set.means_.col(b) = m.pca.mean;
-    set.histograms_.col(b) = m.velocity_histogram.cast<double>();
+    set.histograms_.col(b) = m.velocity_histogram;
     picks[static_cast<std::size_t>(b)] = sample_frames(static_cast<int>(m.features.rows()),
                                                        settings.samples, behaviour_seed(settings.seed, b));
     set.sample_offsets_.push_back(set.sample_offsets_.back() +
                                   static_cast<int>(picks[static_cast<std::size_t>(b)].size()));
   }
   set.roots_ = set.histograms_.cwiseSqrt();
-  if (d <= kMaxLaneDims) {
-    set.lane_bases_.assign(static_cast<std::size_t>((n + kLanes - 1) / kLanes) * kFeatureDims * d * kLanes, 0.0f);
-    for (int b = 0; b < n; ++b) {
-      float* block = set.lane_bases_.data() + static_cast<std::size_t>(b / kLanes) * kFeatureDims * d * kLanes;
-      for (int k = 0; k < kFeatureDims; ++k) {
-        for (int j = 0; j < d; ++j) block[(k * d + j) * kLanes + b % kLanes] = set.bases_(k, static_cast<Eigen::Index>(b) * d + j);
-      }
-    }
-  }
   bool any_gplvm = false;
   for (const RetrievalModel& m : models) {
     if (!m.gplvm || m.gplvm->points() < 1) {
@@ -134,6 +129,16 @@ Expected<ModelSet> ModelSet::build(std::vector<RetrievalModel> models,
     int row = set.sample_offsets_[static_cast<std::size_t>(b)];
     for (int f : picks[static_cast<std::size_t>(b)]) {
       set.sampled_.row(row++) = models[static_cast<std::size_t>(b)].features.row(f);
+    }
+  }
+  picks = {};  // before the lane layouts, so that it does not add to the peak
+  if (d <= kMaxLaneDims) {
+    set.lane_bases_.assign(static_cast<std::size_t>((n + kLanes - 1) / kLanes) * kFeatureDims * d * kLanes, 0.0f);
+    for (int b = 0; b < n; ++b) {
+      float* block = set.lane_bases_.data() + static_cast<std::size_t>(b / kLanes) * kFeatureDims * d * kLanes;
+      for (int k = 0; k < kFeatureDims; ++k) {
+        for (int j = 0; j < d; ++j) block[(k * d + j) * kLanes + b % kLanes] = set.bases_(k, static_cast<Eigen::Index>(b) * d + j);
+      }
     }
   }
   if (!set.lane_bases_.empty()) {
@@ -152,19 +157,15 @@ Expected<ModelSet> ModelSet::build(std::vector<RetrievalModel> models,
       }
     }
   }
-  // The metrics read the subspaces from the set's own layout; each model keeps only
-  // the d components the set uses (the reference implementations read those).
-  for (RetrievalModel& m : models) {
-    const int k = std::min(d, m.pca.components());
-    if (m.pca.components() > k) {
-      Eigen::MatrixXf basis = m.pca.basis.leftCols(k);
-      Eigen::VectorXf variances = m.pca.variances.head(std::min<Eigen::Index>(k, m.pca.variances.size()));
-      m.pca.basis.swap(basis);  // frees the rest
-      m.pca.variances.swap(variances);
-    }
-  }
   set.models_ = std::move(models);
   return set;
+}
+
+RetrievalModel ModelSet::as_query(int b) const {
+  RetrievalModel query = model(b);
+  query.pca.basis = bases_.middleCols(static_cast<Eigen::Index>(b) * dims_, rank(b));
+  query.pca.mean = means_.col(b);
+  return query;
 }
 
 }  // namespace ps

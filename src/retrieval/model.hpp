@@ -41,8 +41,8 @@ std::vector<int> sample_frames(int frames, int count, std::uint64_t seed);
 
 class ModelSet {
  public:
-  // Takes the models; fails on a malformed one (naming its position). Each model keeps
-  // only the subspace_dims components of its PCA that the set uses.
+  // Takes the models; fails on a malformed one (naming its position). The models'
+  // PCA bases move into bases() (each model keeps its PCA mean only).
   static Expected<ModelSet> build(std::vector<RetrievalModel> models,
                                   const RetrievalSettings& settings);
 
@@ -51,6 +51,9 @@ class ModelSet {
   int samples() const { return samples_; }
   std::uint64_t seed() const { return seed_; }
   const RetrievalModel& model(int b) const { return models_[static_cast<std::size_t>(b)]; }
+  // Behaviour b as a query (its features, subspace from bases(), mean and histogram):
+  // model(b) itself keeps no PCA basis.
+  RetrievalModel as_query(int b) const;
   // How many behaviours have no GP-LVM model (0: the GP-LVM metrics can run).
   int missing_gplvm() const { return missing_gplvm_; }
   // The smallest D/2 log(2 pi sigma^2) of any behaviour's GP-LVM point (0 without).
@@ -88,8 +91,9 @@ class ModelSet {
   int sample_count(int b) const {
     return sample_offsets_[static_cast<std::size_t>(b) + 1] - sample_begin(b);
   }
-  const Eigen::MatrixXd& histograms() const { return histograms_; }  // 42 x size, raw
-  const Eigen::MatrixXd& histogram_roots() const { return roots_; }  // sqrt of raw
+  // 42 x size, raw, and their square roots; float, as the models keep them.
+  const Eigen::MatrixXf& histograms() const { return histograms_; }
+  const Eigen::MatrixXf& histogram_roots() const { return roots_; }
 
  private:
   std::vector<RetrievalModel> models_;
@@ -98,7 +102,7 @@ class ModelSet {
   std::uint64_t seed_ = 0;
   Eigen::MatrixXf bases_, means_;
   std::vector<float> lane_bases_, lane_probes_;
-  Eigen::MatrixXd histograms_, roots_;
+  Eigen::MatrixXf histograms_, roots_;
   FeatureMatrix sampled_;
   std::vector<int> sample_offsets_;
   std::vector<int> ranks_;

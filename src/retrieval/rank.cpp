@@ -23,9 +23,13 @@ std::vector<double> jvh_similarities(const Eigen::VectorXf& query_histogram, con
   const double total_q = q.sum();
   const Eigen::VectorXd w = weights ? Eigen::VectorXd(weights->cast<double>()) : Eigen::VectorXd::Ones(kFeatureDims);
   // sum_i sqrt(w_i h_qi * w_i h_bi) = sum_i w_i sqrt(h_qi) sqrt(h_bi): one product.
-  const Eigen::RowVectorXd numer = (w.cwiseProduct(query_histogram.cast<double>().cwiseSqrt())).transpose() *
-                                   set.histogram_roots();
-  const Eigen::RowVectorXd totals = w.transpose() * set.histograms();
+  // In float, as the set keeps the histograms (42-term sums: ~1e-7 relative).
+  const Eigen::RowVectorXd numer =
+      (Eigen::RowVectorXf(w.cwiseProduct(query_histogram.cast<double>().cwiseSqrt()).transpose().cast<float>()) *
+       set.histogram_roots())
+          .cast<double>();
+  const Eigen::RowVectorXd totals =
+      (Eigen::RowVectorXf(w.transpose().cast<float>()) * set.histograms()).cast<double>();
   for (int b = 0; b < n; ++b) {
     const double total_b = totals(b);
     double sim;

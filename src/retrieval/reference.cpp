@@ -46,7 +46,10 @@ double reference_distance(std::string_view metric, const RetrievalModel& query, 
   const RetrievalModel& target = set.model(b);
   const int d = settings.subspace_dims;
   const Eigen::VectorXd root = root_weights(weights);
-  const Eigen::MatrixXd h = subspace(target.pca, d), q = subspace(query.pca, d);
+  // The behaviour's subspace as the set keeps it (its model keeps only the mean).
+  const Eigen::MatrixXd h = set.bases().middleCols(static_cast<Eigen::Index>(b) * set.subspace_dims(),
+                                                   std::min(d, set.rank(b))).cast<double>();
+  const Eigen::MatrixXd q = subspace(query.pca, d);
   const Eigen::VectorXd hm = target.pca.mean.cast<double>(), qm = query.pca.mean.cast<double>();
   if (metric == "sm-pca") return max_error(query.features, all_rows(query.features), h, hm, root);
   if (metric == "dspm-pca") {

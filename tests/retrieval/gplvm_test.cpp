@@ -155,7 +155,7 @@ TEST(Gplvm, EveryWindowRanksItselfFirst) {
         RankOptions options;
         options.top_n = 5;
         options.jvh = jvh;
-        auto ranked = rank(set.model(b), set, **metric, options);
+        auto ranked = rank(set.as_query(b), set, **metric, options);
         ASSERT_TRUE(ranked) << ranked.error().describe();
         ASSERT_FALSE(ranked->empty());
         EXPECT_GE(ranked->front().distance, 0.0);
@@ -173,7 +173,7 @@ TEST(Gplvm, SetWithoutModelsGivesAClearError) {
   for (std::string_view name : {"sm-gplvm", "dspm-gplvm"}) {
     auto metric = make_metric(name, {});
     ASSERT_TRUE(metric);
-    auto ranked = rank(built->model(0), *built, **metric, {});
+    auto ranked = rank(built->as_query(0), *built, **metric, {});
     ASSERT_FALSE(ranked);
     EXPECT_EQ(ranked.error().kind, ErrorKind::unsupported);
     EXPECT_NE(ranked.error().message.find("re-import with --gplvm"), std::string::npos);

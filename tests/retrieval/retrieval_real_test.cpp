@@ -38,7 +38,7 @@ TEST(RetrievalRealData, EveryWindowRanksItselfFirst) {
         RankOptions options;
         options.top_n = 5;
         options.jvh = jvh;
-        auto ranked = rank(set.model(b), set, **metric, options);
+        auto ranked = rank(set.as_query(b), set, **metric, options);
         ASSERT_TRUE(ranked) << ranked.error().describe();
         ASSERT_FALSE(ranked->empty());
         EXPECT_EQ(ranked->front().index, b) << name << " jvh " << jvh;

@@ -212,9 +212,10 @@ TEST(RetrievalProperties, JvhSimilarityOfItselfIsOne) {
   EXPECT_NEAR(histogram_similarity(h, h), 1.0, 1e-9);
   const ModelSet set = build(models);
   const auto sims = jvh_similarities(h, set, nullptr);
-  EXPECT_NEAR(sims[2], 1.0, 1e-9);
+  // The set keeps the histograms in float: its 42-term sums agree to ~1e-7.
+  EXPECT_NEAR(sims[2], 1.0, 1e-6);
   for (int b = 0; b < set.size(); ++b) {
-    EXPECT_NEAR(sims[static_cast<std::size_t>(b)], histogram_similarity(h, set.model(b).velocity_histogram), 1e-9);
+    EXPECT_NEAR(sims[static_cast<std::size_t>(b)], histogram_similarity(h, set.model(b).velocity_histogram), 1e-6);
   }
   EXPECT_NEAR(log_jvh_probability(1.0), 0.0, 1e-15);
   EXPECT_NEAR(log_jvh_probability(0.0), -1.0, 1e-15);
@@ -374,7 +375,7 @@ TEST(RetrievalProperties, EveryMetricRanksABehaviourFirstAgainstItself) {
         RankOptions options;
         options.top_n = 3;
         options.jvh = jvh;
-        auto ranked = rank(set.model(b), set, **metric, options);
+        auto ranked = rank(set.as_query(b), set, **metric, options);
         ASSERT_TRUE(ranked);
         ASSERT_FALSE(ranked->empty());
         EXPECT_EQ(ranked->front().index, b) << name << " jvh " << jvh;
