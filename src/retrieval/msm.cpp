@@ -16,6 +16,7 @@
 
 #include "retrieval/metric.hpp"
 #include "retrieval/subspace_error.hpp"
+#include "retrieval/subspace_lanes.hpp"
 
 namespace ps {
 
@@ -129,17 +130,7 @@ using FixedDistance = double (*)(const Eigen::MatrixXd&, const Eigen::Ref<const 
                                  const Eigen::VectorXd&);
 
 FixedDistance fixed_distance_for(int k) {
-  switch (k) {
-    case 1: return &fixed_distance<1>;
-    case 2: return &fixed_distance<2>;
-    case 3: return &fixed_distance<3>;
-    case 4: return &fixed_distance<4>;
-    case 5: return &fixed_distance<5>;
-    case 6: return &fixed_distance<6>;
-    case 7: return &fixed_distance<7>;
-    case 8: return &fixed_distance<8>;
-    default: return nullptr;
-  }
+  return for_lane_dims<FixedDistance>(k, [](auto dims) { return &fixed_distance<decltype(dims)::value>; });
 }
 
 using LaneF = Eigen::Array<float, ModelSet::kLanes, 1>;
@@ -273,17 +264,7 @@ void lane_block_bounds(const float* block, const float* q, const float* w, float
 using LaneBlockBounds = void (*)(const float*, const float*, const float*, float, double*);
 
 LaneBlockBounds lane_block_bounds_for(int d) {
-  switch (d) {
-    case 1: return &lane_block_bounds<1>;
-    case 2: return &lane_block_bounds<2>;
-    case 3: return &lane_block_bounds<3>;
-    case 4: return &lane_block_bounds<4>;
-    case 5: return &lane_block_bounds<5>;
-    case 6: return &lane_block_bounds<6>;
-    case 7: return &lane_block_bounds<7>;
-    case 8: return &lane_block_bounds<8>;
-    default: return nullptr;
-  }
+  return for_lane_dims<LaneBlockBounds>(d, [](auto dims) { return &lane_block_bounds<decltype(dims)::value>; });
 }
 
 class MsmQuery final : public PreparedQuery {

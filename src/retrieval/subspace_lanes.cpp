@@ -111,17 +111,7 @@ void forward_block(const ForwardProbe& p, const ModelSet& set, int g, double* ou
 using ForwardBlock = void (*)(const ForwardProbe&, const ModelSet&, int, double*);
 
 ForwardBlock forward_block_for(int d) {
-  switch (d) {
-    case 1: return &forward_block<1>;
-    case 2: return &forward_block<2>;
-    case 3: return &forward_block<3>;
-    case 4: return &forward_block<4>;
-    case 5: return &forward_block<5>;
-    case 6: return &forward_block<6>;
-    case 7: return &forward_block<7>;
-    case 8: return &forward_block<8>;
-    default: return nullptr;
-  }
+  return for_lane_dims<ForwardBlock>(d, [](auto dims) { return &forward_block<decltype(dims)::value>; });
 }
 
 // The backward bound for one lane block: the same algebra as forward_block with the
@@ -165,17 +155,7 @@ void backward_block(const BackwardQuery& q, const ModelSet& set, int g, double* 
 using BackwardBlock = void (*)(const BackwardQuery&, const ModelSet&, int, double*);
 
 BackwardBlock backward_block_for(int d) {
-  switch (d) {
-    case 1: return &backward_block<1>;
-    case 2: return &backward_block<2>;
-    case 3: return &backward_block<3>;
-    case 4: return &backward_block<4>;
-    case 5: return &backward_block<5>;
-    case 6: return &backward_block<6>;
-    case 7: return &backward_block<7>;
-    case 8: return &backward_block<8>;
-    default: return nullptr;
-  }
+  return for_lane_dims<BackwardBlock>(d, [](auto dims) { return &backward_block<decltype(dims)::value>; });
 }
 
 }  // namespace

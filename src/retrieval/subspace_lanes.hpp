@@ -3,11 +3,30 @@
 #pragma once
 
 #include <span>
+#include <type_traits>
 #include <vector>
 
 #include "retrieval/model.hpp"
 
 namespace ps {
+
+// The kernel compiled for d (1 to ModelSet::kMaxLaneDims), null for another d:
+// make(std::integral_constant<int, D>{}) returns the kernel for D.
+template <class Kernel, class Make>
+Kernel for_lane_dims(int d, const Make& make) {
+  switch (d) {
+    case 1: return make(std::integral_constant<int, 1>{});
+    case 2: return make(std::integral_constant<int, 2>{});
+    case 3: return make(std::integral_constant<int, 3>{});
+    case 4: return make(std::integral_constant<int, 4>{});
+    case 5: return make(std::integral_constant<int, 5>{});
+    case 6: return make(std::integral_constant<int, 6>{});
+    case 7: return make(std::integral_constant<int, 7>{});
+    case 8: return make(std::integral_constant<int, 8>{});
+    default: return nullptr;
+  }
+}
+static_assert(ModelSet::kMaxLaneDims == 8, "for_lane_dims covers 1 to 8");
 
 // The probe rows as forward_lower_bounds prepares them (subspace_error.cpp).
 struct ForwardProbe {
