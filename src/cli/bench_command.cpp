@@ -63,6 +63,9 @@ Run add_bench_command(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(1, 100000));
   command->add_option("--threads", args->settings.threads, "thread counts to time, e.g. 1,2")
       ->delimiter(',')->capture_default_str();
+  command->add_option("--methods", args->settings.methods,
+                      "comma-separated metrics to time, e.g. msm,dspm-pca (default: every one the index can answer)")
+      ->delimiter(',');
   command->add_flag("--no-baseline", args->no_baseline, "skip the plain Eigen implementation");
   command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
   command->add_flag("--json", args->json,

@@ -150,14 +150,26 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     std::string method;
     bool jvh, exact;
   };
+  for (const auto& name : settings.methods) {  // a named method must exist and be answerable
+    auto metric = make_metric(name, settings.retrieval);
+    if (!metric) return metric.take_error();
+    if (auto usable = (*metric)->check(*set); !usable) return usable.take_error();
+  }
+  auto chosen = [&](std::string_view name) {
+    return settings.methods.empty() ||
+           std::find(settings.methods.begin(), settings.methods.end(), name) != settings.methods.end();
+  };
   std::vector<Config> configs;
   for (const auto name : metric_names()) {
+    if (!chosen(name)) continue;
     auto available = make_metric(name, settings.retrieval);
     if (!available || !(*available)->check(*set)) continue;  // e.g. no GP-LVM models
     for (const bool jvh : {false, true}) configs.push_back({std::string(name), jvh, false});
   }
-  configs.push_back({"dspm-pca", false, true});
-  configs.push_back({"dspm-pca", true, true});
+  if (chosen("dspm-pca")) {
+    configs.push_back({"dspm-pca", false, true});
+    configs.push_back({"dspm-pca", true, true});
+  }
 
   int done = 0;
   const int total = static_cast<int>(configs.size());

@@ -24,6 +24,7 @@ struct BenchSettings {
   bool baseline = true;        // time the reference implementation too
   double baseline_budget_s = 3;  // per row: stop the reference after this long (at least 1 query)
   std::uint64_t seed = 1;
+  std::vector<std::string> methods;  // metric names to time; empty: every one the index can answer
   RetrievalSettings retrieval;
 };
 

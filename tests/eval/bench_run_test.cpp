@@ -81,5 +81,17 @@ TEST_F(BenchRunTest, CommandPrintsEveryMethodJvhAndThreadCount) {
   EXPECT_EQ(run("bench --db " + (dir_ / "index.db").string() + " --threads 0 --queries 1").status, 2);
 }
 
+TEST_F(BenchRunTest, MethodsOptionTimesOnlyTheNamedMetrics) {
+  const std::string db = (dir_ / "index.db").string();
+  const CliRun bench = run("bench --db " + db + " --methods msm,sm-pca --queries 1 --threads 1 --no-baseline --json");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  std::set<std::string> methods;
+  for (const auto& row : nlohmann::json::parse(bench.out)) methods.insert(row["method"].get<std::string>());
+  EXPECT_EQ(methods, (std::set<std::string>{"msm", "sm-pca"}));
+  const CliRun unknown = run("bench --db " + db + " --methods msm,nearest --queries 1 --threads 1 --no-baseline");
+  EXPECT_NE(unknown.status, 0);
+  EXPECT_NE(unknown.err.find("nearest"), std::string::npos) << unknown.err;
+}
+
 }  // namespace
 }  // namespace ps
