@@ -15,6 +15,7 @@
 #include <Eigen/QR>
 
 #include "retrieval/metric.hpp"
+#include "retrieval/small_eigen.hpp"
 #include "retrieval/subspace_error.hpp"
 #include "retrieval/subspace_lanes.hpp"
 
@@ -39,39 +40,20 @@ Eigen::MatrixXd orthonormal(const Eigen::MatrixXd& basis) {
   return qr.householderQ() * Eigen::MatrixXd::Identity(basis.rows(), basis.cols());
 }
 
-// The distance is the smallest eigenvalue of N = I - M (M's eigenvalues are at most 1).
-// For positive definite N, 1 / trace(N^-1) = 1 / sum(1 / mu_i) is at most mu_min, and
-// tight when one canonical angle is much smaller than the rest, the case that matters
-// near the top of a ranking. trace(N^-1) = |L^-1|_F^2 for N = L L^T. The shift and the
-// margin cover M's float rounding (entries off by ~1e-6).
+// The distance is the smallest eigenvalue of N = I - M (M's eigenvalues are at most 1),
+// bounded from N's inverse moments (small_eigen.hpp). The shift and the margin cover
+// M's float rounding (entries off by ~1e-6).
+constexpr double kShift = 1e-5, kMargin = 2e-5;
 double smallest_eigenvalue_bound(const SmallMatF& m) {
-  constexpr double kShift = 1e-5, kMargin = 2e-5;
-  constexpr int kMax = 8;  // plain loops for the usual 5 x 5 (Eigen's overhead dominates)
   const int n = static_cast<int>(m.rows());
-  if (n > kMax) return 0.0;
-  double l[kMax][kMax] = {};
-  for (int j = 0; j < n; ++j) {  // Cholesky of N = (1 + shift) I - M, column by column
-    double diag = (1.0 + kShift) - static_cast<double>(m(j, j));
-    for (int k = 0; k < j; ++k) diag -= l[j][k] * l[j][k];
-    if (!(diag > 0)) return 0.0;
-    l[j][j] = std::sqrt(diag);
-    for (int i = j + 1; i < n; ++i) {
-      double v = -static_cast<double>(m(i, j));
-      for (int k = 0; k < j; ++k) v -= l[i][k] * l[j][k];
-      l[i][j] = v / l[j][j];
-    }
+  if (n > kSmallEigenMax) return 0.0;
+  double complement[kSmallEigenMax * kSmallEigenMax];
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) complement[i * n + j] = (i == j ? 1.0 + kShift : 0.0) - static_cast<double>(m(i, j));
   }
-  double trace_inverse = 0.0;  // |L^-1|_F^2, one column of L^-1 at a time
-  for (int c = 0; c < n; ++c) {
-    double x[kMax] = {};
-    for (int i = c; i < n; ++i) {
-      double v = i == c ? 1.0 : 0.0;
-      for (int k = c; k < i; ++k) v -= l[i][k] * x[k];
-      x[i] = v / l[i][i];
-      trace_inverse += x[i] * x[i];
-    }
-  }
-  return std::max(0.0, 1.0 / trace_inverse - kShift - kMargin);
+  const auto moments = inverse_moments(complement, n, 0.0);
+  if (!moments) return 0.0;
+  return std::max(0.0, smallest_eigenvalue_gap_bound(*moments, n) - kShift - kMargin);
 }
 
 // Fixed-capacity types for the exact distance of up to kSmall dimensions.
@@ -80,29 +62,20 @@ using BasisD = Eigen::Matrix<double, kFeatureDims, Eigen::Dynamic, 0, kFeatureDi
 using TinyD = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kSmall, kSmall>;
 
 // 1 - largest eigenvalue of the symmetric m (eigenvalues in [0, 1]), as the smallest
-// eigenvalue of N = I - m by inverse iteration with N's Cholesky factor: a few 5 x 5
-// triangular solves where an eigensolver costs microseconds. The Rayleigh quotient
-// converges fast when that eigenvalue is well apart from the next, the usual case near
-// the top of a ranking; nullopt (use an eigensolver) when N is singular or iteration
-// is slow.
+// eigenvalue of N = I - m by Laguerre's method (small_eigen.hpp): a few 5 x 5 Cholesky
+// factors where an eigensolver costs microseconds. nullopt (use an eigensolver) when N
+// is singular or the iteration stalls.
 template <class Square>
 std::optional<double> smallest_eigenvalue_of_complement(const Square& m) {
-  const Eigen::Index n = m.rows();
-  const Square complement = Square::Identity(n, n) - m;
-  const Eigen::LLT<Square> llt(complement);
-  if (llt.info() != Eigen::Success) return std::nullopt;
-  using Vec = Eigen::Matrix<double, Square::RowsAtCompileTime, 1, 0, Square::MaxRowsAtCompileTime, 1>;
-  Vec v = Vec::Constant(n, 1.0 / std::sqrt(static_cast<double>(n)));
-  double mu = v.dot(complement * v);
-  for (int iteration = 0; iteration < 60; ++iteration) {
-    v = llt.solve(v);
-    v.normalize();
-    const double next = v.dot(complement * v);
-    const bool converged = std::abs(next - mu) <= 1e-14 + 1e-12 * std::abs(next);
-    mu = next;
-    if (converged) return std::clamp(mu, 0.0, 1.0);
+  const int n = static_cast<int>(m.rows());
+  if (n > kSmallEigenMax) return std::nullopt;
+  double complement[kSmallEigenMax * kSmallEigenMax];
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) complement[i * n + j] = (i == j ? 1.0 : 0.0) - m(i, j);
   }
-  return std::nullopt;
+  const auto smallest = smallest_eigenvalue(complement, n);
+  if (!smallest) return std::nullopt;
+  return std::clamp(*smallest, 0.0, 1.0);
 }
 
 // The exact distance with K known at compile time (K = the query's and the behaviour's
@@ -228,14 +201,13 @@ void lane_block_bounds(const float* block, const float* q, const float* w, float
   const LaneD t = trace / D;
   const LaneD spread = ((D - 1) * (frob2 / D - t * t)).max(0.0).sqrt();
   const LaneD largest = (t + spread).min(trace);
-  LaneD lower = (1.0 - (largest + 1e-4 * margin_scale).min(1.0)).max(0.0);
+  LaneD lower = (1.0 - (largest + 1e-4 * static_cast<double>(margin_scale)).min(1.0)).max(0.0);
   // Smallest eigenvalue of N = (1 + shift) I - M (smallest_eigenvalue_bound), by lanes;
   // a lane whose N is not positive definite keeps the bound above.
-  constexpr float kShift = 1e-5f, kMargin = 2e-5f;
   LaneF valid = LaneF::Ones();  // 1 where N is positive definite so far
   LaneF n[D][D], inverse_pivot[D];
   for (int j = 0; j < D; ++j) {
-    LaneF diag = (1.0f + kShift) - m[j][j];
+    LaneF diag = (1.0f + static_cast<float>(kShift)) - m[j][j];
     for (int k = 0; k < j; ++k) diag -= n[j][k] * n[j][k];
     valid = (diag > 0.0f).select(valid, LaneF::Zero());
     inverse_pivot[j] = (diag > 0.0f).select(diag, LaneF::Ones()).sqrt().inverse();
@@ -245,18 +217,32 @@ void lane_block_bounds(const float* block, const float* q, const float* w, float
       n[i][j] = v * inverse_pivot[j];
     }
   }
-  LaneF trace_inverse = LaneF::Zero();
+  // X = L^-1 by columns, then N^-1 = X^T X in double: its trace s1 and squared norm s2
+  // give the bound of small_eigen.hpp (in float, n s2 - s1^2 would cancel).
+  LaneF x[D][D];
   for (int col = 0; col < D; ++col) {
-    LaneF x[D];
     for (int i = col; i < D; ++i) {
       LaneF v = LaneF::Constant(i == col ? 1.0f : 0.0f);
-      for (int k = col; k < i; ++k) v -= n[i][k] * x[k];
-      x[i] = v * inverse_pivot[i];
-      trace_inverse += x[i] * x[i];
+      for (int k = col; k < i; ++k) v -= n[i][k] * x[k][col];
+      x[i][col] = v * inverse_pivot[i];
     }
   }
-  const LaneD smallest =
-      (1.0 / trace_inverse.template cast<double>() - kShift - kMargin * margin_scale).max(0.0);
+  LaneD s1 = LaneD::Zero(), s2 = LaneD::Zero();
+  for (int p = 0; p < D; ++p) {
+    for (int r = p; r < D; ++r) {
+      LaneD v = LaneD::Zero();
+      for (int i = r; i < D; ++i) v += x[i][p].template cast<double>() * x[i][r].template cast<double>();
+      if (p == r) {
+        s1 += v;
+        s2 += v * v;
+      } else {
+        s2 += 2.0 * v * v;
+      }
+    }
+  }
+  // As smallest_eigenvalue_gap_bound; the float factor's own rounding is in the margin.
+  const LaneD inverse_spread = ((D - 1) * (D * s2 - s1 * s1).max(0.0)).sqrt();
+  const LaneD smallest = (D / (s1 + inverse_spread) - kShift - kMargin * static_cast<double>(margin_scale)).max(0.0);
   lower = (valid > 0.5f).template cast<double>().select(lower.max(smallest), lower);
   for (int lane = 0; lane < ModelSet::kLanes; ++lane) out[lane] = lower(lane);
 }

@@ -4,6 +4,10 @@
 // implementations; limb weights follow the moving limbs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <numeric>
+#include <random>
+
 #include "retrieval/rank.hpp"
 #include "retrieval/reference.hpp"
 #include "retrieval/weights.hpp"
@@ -75,6 +79,56 @@ TEST(RetrievalRealData, FastMatchesReference) {
       }
     }
   }
+}
+
+// The bounds that prune the rankings hold on real motion for close matches (the
+// window itself, its second half, a noisy copy), where they are tightest; MSM's is
+// also close to the distance for the ten nearest, which is what keeps its exact
+// evaluations few when an index holds many near-copies.
+TEST(RetrievalRealData, LowerBoundsHoldForCloseMatches) {
+  const ModelSet& set = real_set();
+  ASSERT_GT(set.size(), 10);
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.003f);  // 3 mm
+  std::vector<double> msm_tightness;
+  for (std::string_view name : {"dspm-pca", "sm-pca", "msm"}) {
+    auto metric = make_metric(name, {});
+    ASSERT_TRUE(metric);
+    for (int q = 0; q < set.size(); q += 7) {
+      const FeatureMatrix& window = set.model(q).features;
+      FeatureMatrix noisy = window;
+      for (Eigen::Index i = 0; i < noisy.size(); ++i) noisy.data()[i] += noise(rng);
+      const std::vector<RetrievalModel> queries = {set.as_query(q), make_model(window.bottomRows(45)),
+                                                   make_model(std::move(noisy))};
+      for (std::size_t v = 0; v < queries.size(); ++v) {
+        for (const bool weighted : {false, true}) {
+          const Eigen::VectorXf weights = auto_limb_weights(queries[v].velocity_histogram);
+          const auto prepared = (*metric)->prepare(queries[v], set, weighted ? &weights : nullptr);
+          std::vector<double> bounds(static_cast<std::size_t>(set.size())), exact(bounds.size());
+          prepared->lower_bounds(bounds);
+          for (int b = 0; b < set.size(); ++b) {
+            exact[static_cast<std::size_t>(b)] = prepared->distance(b, INFINITY);
+            EXPECT_LE(bounds[static_cast<std::size_t>(b)], exact[static_cast<std::size_t>(b)] + 1e-12)
+                << name << " query " << q << " variant " << v << " weighted " << weighted << " behaviour " << b;
+          }
+          if (name != "msm" || weighted) continue;
+          std::vector<int> order(bounds.size());
+          std::iota(order.begin(), order.end(), 0);
+          std::sort(order.begin(), order.end(), [&](int a, int b) { return exact[static_cast<std::size_t>(a)] < exact[static_cast<std::size_t>(b)]; });
+          for (int i = 0; i < 10; ++i) {
+            const auto b = static_cast<std::size_t>(order[static_cast<std::size_t>(i)]);
+            if (exact[b] > 1e-3) msm_tightness.push_back(bounds[b] / exact[b]);
+          }
+        }
+      }
+    }
+  }
+  ASSERT_GT(msm_tightness.size(), 20u);
+  std::sort(msm_tightness.begin(), msm_tightness.end());
+  const double median = msm_tightness[msm_tightness.size() / 2];
+  // Measured: median 0.99, least 0.83 (the bound from tr(N^-1) alone: down to 1/5).
+  EXPECT_GT(median, 0.9);
+  EXPECT_GT(msm_tightness.front(), 0.5);
 }
 
 TEST(RetrievalRealData, AutoLimbWeightsFollowTheMotion) {
