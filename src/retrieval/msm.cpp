@@ -167,7 +167,9 @@ void lane_block_bounds(const float* block, const float* q, const float* w, float
     for (int j = 0; j < D; ++j) {
       LaneF diag = g[j][j];
       for (int m = 0; m < j; ++m) diag -= l[j][m] * l[j][m];
-      diag = (diag > 1e-12f).select(diag, LaneF::Ones());  // a missing (zero) column
+      // A missing (zero) column: its entries stay zero. (max, not select: Eigen's select
+      // is not vectorised, and this runs for every block.)
+      diag = diag.max(1e-12f);
       inverse_diag[j] = diag.sqrt().inverse();
       for (int i = j + 1; i < D; ++i) {
         LaneF v = g[j][i];
@@ -204,13 +206,13 @@ void lane_block_bounds(const float* block, const float* q, const float* w, float
   LaneD lower = (1.0 - (largest + 1e-4 * static_cast<double>(margin_scale)).min(1.0)).max(0.0);
   // Smallest eigenvalue of N = (1 + shift) I - M (smallest_eigenvalue_bound), by lanes;
   // a lane whose N is not positive definite keeps the bound above.
-  LaneF valid = LaneF::Ones();  // 1 where N is positive definite so far
+  LaneF least_pivot = LaneF::Ones();  // positive where N is positive definite
   LaneF n[D][D], inverse_pivot[D];
   for (int j = 0; j < D; ++j) {
     LaneF diag = (1.0f + static_cast<float>(kShift)) - m[j][j];
     for (int k = 0; k < j; ++k) diag -= n[j][k] * n[j][k];
-    valid = (diag > 0.0f).select(valid, LaneF::Zero());
-    inverse_pivot[j] = (diag > 0.0f).select(diag, LaneF::Ones()).sqrt().inverse();
+    least_pivot = least_pivot.min(diag);
+    inverse_pivot[j] = diag.max(1e-30f).sqrt().inverse();  // a lane left invalid may overflow: unused
     for (int i = j + 1; i < D; ++i) {
       LaneF v = -m[i][j];
       for (int k = 0; k < j; ++k) v -= n[i][k] * n[j][k];
@@ -243,7 +245,7 @@ void lane_block_bounds(const float* block, const float* q, const float* w, float
   // As smallest_eigenvalue_gap_bound; the float factor's own rounding is in the margin.
   const LaneD inverse_spread = ((D - 1) * (D * s2 - s1 * s1).max(0.0)).sqrt();
   const LaneD smallest = (D / (s1 + inverse_spread) - kShift - kMargin * static_cast<double>(margin_scale)).max(0.0);
-  lower = (valid > 0.5f).template cast<double>().select(lower.max(smallest), lower);
+  lower = (least_pivot > 0.0f).template cast<double>().select(lower.max(smallest), lower);
   for (int lane = 0; lane < ModelSet::kLanes; ++lane) out[lane] = lower(lane);
 }
 

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <atomic>
-#include <mutex>
 #include <cmath>
-#include <limits>
-#include <numeric>
 #include <functional>
+#include <limits>
+#include <mutex>
+#include <span>
 
 #include "core/worker_pool.hpp"
 
@@ -14,34 +14,43 @@ namespace ps {
 
 double Match::probability() const { return std::exp(score); }
 
-std::vector<double> jvh_similarities(const Eigen::VectorXf& query_histogram, const ModelSet& set,
-                                     const Eigen::VectorXf* weights) {
-  const int n = set.size();
-  std::vector<double> out(static_cast<std::size_t>(n));
+namespace {
+
+// Eq. 8 for behaviours [begin, end) into out[begin, end).
+void jvh_similarities_part(const Eigen::VectorXf& query_histogram, const ModelSet& set, const Eigen::VectorXf* weights,
+                           int begin, int end, std::span<double> out) {
+  if (begin >= end) return;
   const Eigen::VectorXd q = weights ? Eigen::VectorXd(query_histogram.cast<double>().cwiseProduct(weights->cast<double>()))
                                     : Eigen::VectorXd(query_histogram.cast<double>());
   const double total_q = q.sum();
   const Eigen::VectorXd w = weights ? Eigen::VectorXd(weights->cast<double>()) : Eigen::VectorXd::Ones(kFeatureDims);
   // sum_i sqrt(w_i h_qi * w_i h_bi) = sum_i w_i sqrt(h_qi) sqrt(h_bi): one product.
   // In float, as the set keeps the histograms (42-term sums: ~1e-7 relative).
-  const Eigen::RowVectorXd numer =
-      (Eigen::RowVectorXf(w.cwiseProduct(query_histogram.cast<double>().cwiseSqrt()).transpose().cast<float>()) *
-       set.histogram_roots())
-          .cast<double>();
-  const Eigen::RowVectorXd totals =
-      (Eigen::RowVectorXf(w.transpose().cast<float>()) * set.histograms()).cast<double>();
-  for (int b = 0; b < n; ++b) {
-    const double total_b = totals(b);
+  const Eigen::RowVectorXf root_weights = w.cwiseProduct(query_histogram.cast<double>().cwiseSqrt()).transpose().cast<float>();
+  const Eigen::RowVectorXf plain_weights = w.transpose().cast<float>();
+  const int count = end - begin;
+  const Eigen::RowVectorXd numer = (root_weights * set.histogram_roots().middleCols(begin, count)).cast<double>();
+  const Eigen::RowVectorXd totals = (plain_weights * set.histograms().middleCols(begin, count)).cast<double>();
+  for (int i = 0; i < count; ++i) {
+    const double total_b = totals(i);
     double sim;
     if (total_q <= 0 && total_b <= 0) {
       sim = 1.0;
     } else if (total_q <= 0 || total_b <= 0) {
       sim = 0.0;
     } else {
-      sim = std::clamp(numer(b) / std::sqrt(total_q * total_b), 0.0, 1.0);
+      sim = std::clamp(numer(i) / std::sqrt(total_q * total_b), 0.0, 1.0);
     }
-    out[static_cast<std::size_t>(b)] = sim;
+    out[static_cast<std::size_t>(begin + i)] = sim;
   }
+}
+
+}  // namespace
+
+std::vector<double> jvh_similarities(const Eigen::VectorXf& query_histogram, const ModelSet& set,
+                                     const Eigen::VectorXf* weights) {
+  std::vector<double> out(static_cast<std::size_t>(set.size()));
+  jvh_similarities_part(query_histogram, set, weights, 0, set.size(), out);
   return out;
 }
 
@@ -89,27 +98,9 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
 
   if (auto usable = metric.check(set); !usable) return usable.take_error();
   const auto prepared = metric.prepare(query, set, weights);
-  std::vector<double> bounds(static_cast<std::size_t>(set.size()));
-  const int threads = std::min(options.threads, std::max(1, n / kMinPerThread));
-  {
-    // The bounds are most of a query's work: split them in parts between the threads
-    // when the metric can (each part a run of behaviours, so each product stays batched).
-    const int part = std::max(kMinPerThread, (n + 4 * threads - 1) / (4 * threads));
-    if ((threads == 1 && n == set.size()) ||
-        !prepared->lower_bounds_part(bounds, begin, std::min(begin + part, end))) {
-      prepared->lower_bounds(bounds);
-    } else {
-      std::atomic<int> next{begin + part};
-      run_on_threads(threads, [&] {
-        for (int from = next.fetch_add(part); from < end; from = next.fetch_add(part)) {
-          prepared->lower_bounds_part(bounds, from, std::min(from + part, end));
-        }
-      });
-    }
-  }
-  std::vector<double> sims;
-  if (options.jvh) sims = jvh_similarities(query.velocity_histogram, set, weights);
   const double alpha = metric.alpha();
+  std::vector<double> bounds(static_cast<std::size_t>(set.size()));
+  std::vector<double> sims(options.jvh ? static_cast<std::size_t>(set.size()) : 0);
   auto score_of = [&](int b, double distance) {
     return options.jvh ? -alpha * distance * distance + log_jvh_probability(sims[static_cast<std::size_t>(b)])
                        : -distance;
@@ -120,62 +111,123 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
     const double room = log_jvh_probability(sims[static_cast<std::size_t>(b)]) - threshold;
     return room < -1e-12 ? -1.0 : room <= 0 ? 0.0 : std::sqrt(room / alpha);
   };
-  // Most promising first: by the score the lower bound allows.
+  // The best score each behaviour's lower bound allows.
   std::vector<double> upper(static_cast<std::size_t>(set.size()));
-  for (int b = begin; b < end; ++b) upper[static_cast<std::size_t>(b)] = score_of(b, bounds[static_cast<std::size_t>(b)]);
-  // A heap rather than a sort: only the few behaviours that get evaluated are ever
-  // taken off it, and building it is linear.
-  std::vector<int> order(static_cast<std::size_t>(n));
-  std::iota(order.begin(), order.end(), begin);
-  auto less_promising = [&](int a, int b) {
-    const double ua = upper[static_cast<std::size_t>(a)], ub = upper[static_cast<std::size_t>(b)];
-    return ua != ub ? ua < ub : a > b;
+  auto finish_part = [&](int from, int to) {
+    if (options.jvh) jvh_similarities_part(query.velocity_histogram, set, weights, from, to, sims);
+    for (int b = from; b < to; ++b) upper[static_cast<std::size_t>(b)] = score_of(b, bounds[static_cast<std::size_t>(b)]);
   };
-  std::make_heap(order.begin(), order.end(), less_promising);
-  auto heap_end = order.end();
+  const int threads = std::min(options.threads, std::max(1, n / kMinPerThread));
+  {
+    // The bounds are most of a query's work: split them in parts between the threads
+    // when the metric can (each part a run of behaviours, so each product stays batched).
+    const int part = std::max(kMinPerThread, (n + 4 * threads - 1) / (4 * threads));
+    const int first_end = std::min(begin + part, end);
+    if ((threads == 1 && n == set.size()) || !prepared->lower_bounds_part(bounds, begin, first_end)) {
+      prepared->lower_bounds(bounds);
+      finish_part(begin, end);
+    } else {
+      finish_part(begin, first_end);
+      std::atomic<int> next{first_end};
+      run_on_threads(threads, [&] {
+        for (int from = next.fetch_add(part); from < end; from = next.fetch_add(part)) {
+          const int to = std::min(from + part, end);
+          prepared->lower_bounds_part(bounds, from, to);
+          finish_part(from, to);
+        }
+      });
+    }
+  }
+  auto more_promising = [&](int a, int b) {
+    const double ua = upper[static_cast<std::size_t>(a)], ub = upper[static_cast<std::size_t>(b)];
+    return ua != ub ? ua > ub : a < b;
+  };
 
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  auto threshold = [&]() { return best.size() < top ? options.min_score : best.back().score; };
+  std::mutex lock;  // guards best
+  std::atomic<double> tau{options.min_score};  // best.back().score once best is full
   auto insert = [&](const Match& match) {
+    const std::lock_guard<std::mutex> guard(lock);
     if (best.size() == top && !better(match, best.back())) return;
     best.insert(std::upper_bound(best.begin(), best.end(), match, better), match);
     if (best.size() > top) best.pop_back();
+    if (best.size() == top) tau.store(std::max(options.min_score, best.back().score));
   };
-  // Behaviours are evaluated in order of promise, each against the threshold known
-  // when it starts (by several threads at once with threads > 1); once the next one's
-  // bound cannot enter, none of the rest can. Abandoned or pruned behaviours surely
-  // score below the final threshold, so the result does not depend on the timing.
-  std::mutex lock;
-  std::atomic<bool> finished{false};
-  run_on_threads(threads, [&] {
-    while (!finished.load(std::memory_order_relaxed)) {
-      int b;
-      double tau;
-      {
-        const std::lock_guard<std::mutex> guard(lock);
-        if (heap_end == order.begin()) break;
-        std::pop_heap(order.begin(), heap_end, less_promising);
-        b = *--heap_end;
-        tau = threshold();
+  // Evaluates `list` (most promising first) on the threads, each behaviour against
+  // the threshold known when it starts; once one's bound cannot enter, none of the
+  // rest can. Abandoned or pruned behaviours surely score below the final threshold,
+  // so the result does not depend on the timing.
+  // True once a bound could not enter.
+  auto evaluate = [&](std::span<const int> list) {
+    if (list.empty()) return false;
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> finished{false};
+    run_on_threads(std::min<int>(threads, static_cast<int>(list.size())), [&] {
+      for (std::size_t i = next.fetch_add(1); i < list.size() && !finished.load(std::memory_order_relaxed);
+           i = next.fetch_add(1)) {
+        const int b = list[i];
+        const double threshold = tau.load();
+        if (upper[static_cast<std::size_t>(b)] < threshold) {
+          finished = true;
+          break;
+        }
+        // Slightly widened, so a behaviour abandoned by the metric surely scores below tau.
+        const double limit = threshold == -kInf ? kInf : distance_limit(b, threshold) * (1.0 + 1e-9) + 1e-12;
+        const double distance = limit < 0 ? kInf : prepared->distance(b, limit);
+        if (!std::isfinite(distance)) continue;
+        const double score = score_of(b, distance);
+        if (score < options.min_score) continue;
+        Match match;
+        match.index = b;
+        match.distance = distance;
+        match.similarity = options.jvh ? sims[static_cast<std::size_t>(b)] : 0.0;
+        match.score = score;
+        insert(match);
       }
-      if (upper[static_cast<std::size_t>(b)] < tau) {
-        finished = true;
-        break;
-      }
-      // Slightly widened, so a behaviour abandoned by the metric surely scores below tau.
-      const double limit = tau == -kInf ? kInf : distance_limit(b, tau) * (1.0 + 1e-9) + 1e-12;
-      const double distance = limit < 0 ? kInf : prepared->distance(b, limit);
-      if (!std::isfinite(distance)) continue;
-      if (score_of(b, distance) < options.min_score) continue;
-      Match match;
-      match.index = b;
-      match.distance = distance;
-      match.similarity = options.jvh ? sims[static_cast<std::size_t>(b)] : 0.0;
-      match.score = score_of(b, distance);
-      const std::lock_guard<std::mutex> guard(lock);
-      insert(match);
+    });
+    return finished.load();
+  };
+  // First the `top` most promising, found in one pass: their scores give a threshold
+  // that leaves few behaviours to sort and evaluate (a sort or heap of every behaviour
+  // costs more than their evaluations).
+  std::vector<int> first;
+  first.reserve(top + 1);
+  for (int b = begin; b < end; ++b) {
+    if (first.size() == top && !more_promising(b, first.front())) continue;
+    first.push_back(b);
+    std::push_heap(first.begin(), first.end(), more_promising);  // least promising at the front
+    if (first.size() > top) {
+      std::pop_heap(first.begin(), first.end(), more_promising);
+      first.pop_back();
     }
-  });
+  }
+  std::sort(first.begin(), first.end(), more_promising);
+  evaluate(first);
+  if (first.size() < static_cast<std::size_t>(n)) {
+    // The rest that could still enter, most promising first.
+    const double threshold = tau.load();
+    const int last_first = first.back();
+    std::vector<int> rest;
+    for (int b = begin; b < end; ++b) {
+      if (upper[static_cast<std::size_t>(b)] >= threshold && more_promising(last_first, b)) rest.push_back(b);
+    }
+    // In growing chunks, each picked and sorted only when reached: DSPM's looser
+    // bounds can leave thousands, of which a few dozen are evaluated.
+    std::size_t done = 0;
+    while (done < rest.size()) {
+      const std::size_t chunk = std::min(rest.size() - done, std::max<std::size_t>(32, done));
+      const auto from = rest.begin() + static_cast<std::ptrdiff_t>(done);
+      const auto to = from + static_cast<std::ptrdiff_t>(chunk);
+      if (to != rest.end()) std::nth_element(from, to, rest.end(), more_promising);
+      std::sort(from, to, more_promising);
+      if (evaluate(std::span<const int>(&*from, chunk))) break;
+      done += chunk;
+      const double now = tau.load();  // drop what can no longer enter
+      rest.erase(std::remove_if(rest.begin() + static_cast<std::ptrdiff_t>(done), rest.end(),
+                                [&](int b) { return upper[static_cast<std::size_t>(b)] < now; }),
+                 rest.end());
+    }
+  }
   return best;
 }
 

@@ -63,7 +63,7 @@ void forward_block(const ForwardProbe& p, const ModelSet& set, int g, double* ou
     for (int j = 0; j < D; ++j) {
       LaneD diag = gram[j][j];
       for (int m = 0; m < j; ++m) diag -= ld[j][m] * ld[j][m];
-      diag = (diag > 1e-12).select(diag, LaneD::Ones());  // a missing (zero) column
+      diag = diag.max(1e-12);  // a missing (zero) column: its entries stay zero (select is not vectorised)
       inv[j] = diag.sqrt().inverse();
       for (int i = j + 1; i < D; ++i) {
         LaneD v = gram[j][i];
