@@ -9,12 +9,14 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <map>
 #include <random>
 
 #include "bench_data.hpp"
+#include "core/worker_pool.hpp"
 #include "features/body_features.hpp"
 #include "features/resample.hpp"
 #include "io/motion_file.hpp"
@@ -155,6 +157,45 @@ void BM_Rank(benchmark::State& state, const std::string& name, bool jvh, int thr
   state.counters["ref_ms"] = ref;
   state.counters["speedup"] = ref / (total_ms / static_cast<double>(state.iterations()));
 }
+
+// The lower bounds alone (the bulk of a subspace query) over the first `count`
+// behaviours, on one thread or split in halves between two: 256 fit in the L2 cache,
+// 3065 do not, so the rows show whether the pass is limited by arithmetic or by
+// memory, and how it scales on two cores. items_per_second: behaviours.
+void BM_Bounds(benchmark::State& state, const std::string& name, int count, int threads) {
+  const Fixture& f = fixture();
+  if (!f.ok) {
+    state.SkipWithError("no CMU clips under the data folder");
+    return;
+  }
+  auto metric = make_metric(name, {});
+  const auto prepared = (*metric)->prepare(f.queries.front(), f.set, nullptr);
+  std::vector<double> bounds(static_cast<std::size_t>(f.set.size()));
+  const int half = count / (2 * ModelSet::kLanes) * ModelSet::kLanes;
+  for (auto _ : state) {
+    if (threads == 1) {
+      prepared->lower_bounds_part(bounds, 0, count);
+    } else {
+      std::atomic<int> which{0};
+      WorkerPool::shared().run(2, [&] {
+        if (which.fetch_add(1) == 0) {
+          prepared->lower_bounds_part(bounds, 0, half);
+        } else {
+          prepared->lower_bounds_part(bounds, half, count);
+        }
+      });
+    }
+    benchmark::DoNotOptimize(bounds.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * count);
+}
+
+BENCHMARK_CAPTURE(BM_Bounds, msm_256, std::string("msm"), 256, 1)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Bounds, msm_3065, std::string("msm"), kBehaviours, 1)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Bounds, msm_3065_2threads, std::string("msm"), kBehaviours, 2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Bounds, dspm_pca_256, std::string("dspm-pca"), 256, 1)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Bounds, dspm_pca_3065, std::string("dspm-pca"), kBehaviours, 1)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_Bounds, dspm_pca_3065_2threads, std::string("dspm-pca"), kBehaviours, 2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 BENCHMARK_CAPTURE(BM_Rank, dspm_pca, std::string("dspm-pca"), false, 1, false)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Rank, dspm_pca_2threads, std::string("dspm-pca"), false, 2, false)->Unit(benchmark::kMillisecond)->UseRealTime();

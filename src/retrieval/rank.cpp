@@ -5,9 +5,9 @@
 #include <cmath>
 #include <functional>
 #include <limits>
-#include <mutex>
 #include <span>
 
+#include "core/spin_lock.hpp"
 #include "core/worker_pool.hpp"
 
 namespace ps {
@@ -16,32 +16,48 @@ double Match::probability() const { return std::exp(score); }
 
 namespace {
 
-// Eq. 8 for behaviours [begin, end) into out[begin, end).
-void jvh_similarities_part(const Eigen::VectorXf& query_histogram, const ModelSet& set, const Eigen::VectorXf* weights,
-                           int begin, int end, std::span<double> out) {
-  if (begin >= end) return;
-  const Eigen::VectorXd q = weights ? Eigen::VectorXd(query_histogram.cast<double>().cwiseProduct(weights->cast<double>()))
-                                    : Eigen::VectorXd(query_histogram.cast<double>());
-  const double total_q = q.sum();
-  const Eigen::VectorXd w = weights ? Eigen::VectorXd(weights->cast<double>()) : Eigen::VectorXd::Ones(kFeatureDims);
-  // sum_i sqrt(w_i h_qi * w_i h_bi) = sum_i w_i sqrt(h_qi) sqrt(h_bi): one product.
-  // In float, as the set keeps the histograms (42-term sums: ~1e-7 relative).
-  const Eigen::RowVectorXf root_weights = w.cwiseProduct(query_histogram.cast<double>().cwiseSqrt()).transpose().cast<float>();
-  const Eigen::RowVectorXf plain_weights = w.transpose().cast<float>();
-  const int count = end - begin;
-  const Eigen::RowVectorXd numer = (root_weights * set.histogram_roots().middleCols(begin, count)).cast<double>();
-  const Eigen::RowVectorXd totals = (plain_weights * set.histograms().middleCols(begin, count)).cast<double>();
-  for (int i = 0; i < count; ++i) {
-    const double total_b = totals(i);
+// Eq. 8 as 1 - Sim = 1/2 sum_i (sqrt(p_i) - sqrt(r_i))^2 (the squared Hellinger
+// distance), p and r the weighted histograms normalised to sum 1: a sum of small
+// positive terms, so float gives it to a relative ~1e-6 where Sim itself, near 1,
+// would lose that much of the score's Sim^2 - 1 to rounding. The query's side,
+// prepared once: sqrt(p_i) and sqrt(w_i).
+struct JvhQuery {
+  using Bins = Eigen::Array<float, kFeatureDims, 1>;
+  Bins root_p = Bins::Zero(), root_w = Bins::Ones(), w = Bins::Ones();
+  double total = 0;  // sum_i w_i h_qi
+};
+
+JvhQuery prepare_jvh(const Eigen::VectorXf& query_histogram, const Eigen::VectorXf* weights) {
+  JvhQuery q;
+  for (int i = 0; i < kFeatureDims; ++i) {
+    q.total += static_cast<double>(weights ? (*weights)(i) : 1.0f) * static_cast<double>(query_histogram(i));
+  }
+  for (int i = 0; i < kFeatureDims; ++i) {
+    const double w = weights ? static_cast<double>((*weights)(i)) : 1.0;
+    q.w(i) = static_cast<float>(w);
+    q.root_w(i) = static_cast<float>(std::sqrt(w));
+    if (q.total > 0) q.root_p(i) = static_cast<float>(std::sqrt(w * static_cast<double>(query_histogram(i)) / q.total));
+  }
+  return q;
+}
+
+// Eq. 8 for behaviours [begin, end) into out[begin, end). (Eigen's fixed-size sums are
+// vectorised; a plain float loop would not be, as it may not reorder the additions.)
+void jvh_similarities_part(const JvhQuery& q, const ModelSet& set, int begin, int end, std::span<double> out) {
+  for (int b = begin; b < end; ++b) {
+    const Eigen::Map<const JvhQuery::Bins> h(set.histograms().col(b).data());
+    const Eigen::Map<const JvhQuery::Bins> root(set.histogram_roots().col(b).data());
+    const float total_b = (q.w * h).sum();
     double sim;
-    if (total_q <= 0 && total_b <= 0) {
+    if (q.total <= 0 && total_b <= 0) {
       sim = 1.0;
-    } else if (total_q <= 0 || total_b <= 0) {
+    } else if (q.total <= 0 || total_b <= 0) {
       sim = 0.0;
     } else {
-      sim = std::clamp(numer(i) / std::sqrt(total_q * total_b), 0.0, 1.0);
+      const float deficit = (q.root_p - q.root_w * root * (1.0f / std::sqrt(total_b))).square().sum();  // 2 (1 - Sim)
+      sim = std::clamp(1.0 - 0.5 * static_cast<double>(deficit), 0.0, 1.0);
     }
-    out[static_cast<std::size_t>(begin + i)] = sim;
+    out[static_cast<std::size_t>(b)] = sim;
   }
 }
 
@@ -50,7 +66,7 @@ void jvh_similarities_part(const Eigen::VectorXf& query_histogram, const ModelSe
 std::vector<double> jvh_similarities(const Eigen::VectorXf& query_histogram, const ModelSet& set,
                                      const Eigen::VectorXf* weights) {
   std::vector<double> out(static_cast<std::size_t>(set.size()));
-  jvh_similarities_part(query_histogram, set, weights, 0, set.size(), out);
+  jvh_similarities_part(prepare_jvh(query_histogram, weights), set, 0, set.size(), out);
   return out;
 }
 
@@ -101,6 +117,7 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   const double alpha = metric.alpha();
   std::vector<double> bounds(static_cast<std::size_t>(set.size()));
   std::vector<double> sims(options.jvh ? static_cast<std::size_t>(set.size()) : 0);
+  const JvhQuery jvh_query = options.jvh ? prepare_jvh(query.velocity_histogram, weights) : JvhQuery{};
   auto score_of = [&](int b, double distance) {
     return options.jvh ? -alpha * distance * distance + log_jvh_probability(sims[static_cast<std::size_t>(b)])
                        : -distance;
@@ -113,41 +130,69 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   };
   // The best score each behaviour's lower bound allows.
   std::vector<double> upper(static_cast<std::size_t>(set.size()));
-  auto finish_part = [&](int from, int to) {
-    if (options.jvh) jvh_similarities_part(query.velocity_histogram, set, weights, from, to, sims);
-    for (int b = from; b < to; ++b) upper[static_cast<std::size_t>(b)] = score_of(b, bounds[static_cast<std::size_t>(b)]);
-  };
-  const int threads = std::min(options.threads, std::max(1, n / kMinPerThread));
-  {
-    // The bounds are most of a query's work: split them in parts between the threads
-    // when the metric can (each part a run of behaviours, so each product stays batched).
-    const int part = std::max(kMinPerThread, (n + 4 * threads - 1) / (4 * threads));
-    const int first_end = std::min(begin + part, end);
-    if ((threads == 1 && n == set.size()) || !prepared->lower_bounds_part(bounds, begin, first_end)) {
-      prepared->lower_bounds(bounds);
-      finish_part(begin, end);
-    } else {
-      finish_part(begin, first_end);
-      std::atomic<int> next{first_end};
-      run_on_threads(threads, [&] {
-        for (int from = next.fetch_add(part); from < end; from = next.fetch_add(part)) {
-          const int to = std::min(from + part, end);
-          prepared->lower_bounds_part(bounds, from, to);
-          finish_part(from, to);
-        }
-      });
-    }
-  }
   auto more_promising = [&](int a, int b) {
     const double ua = upper[static_cast<std::size_t>(a)], ub = upper[static_cast<std::size_t>(b)];
     return ua != ub ? ua > ub : a < b;
   };
+  // The `top` most promising, gathered part by part: their scores will give a first
+  // threshold that leaves few behaviours to sort and evaluate (a sort or heap of
+  // every behaviour costs more than their evaluations).
+  std::vector<int> first;
+  first.reserve(2 * top);
+  SpinLock first_lock;
+  auto keep_most_promising = [&](std::vector<int>& kept, int b) {  // a heap, least promising at the front
+    if (kept.size() == top && !more_promising(b, kept.front())) return;
+    kept.push_back(b);
+    std::push_heap(kept.begin(), kept.end(), more_promising);
+    if (kept.size() > top) {
+      std::pop_heap(kept.begin(), kept.end(), more_promising);
+      kept.pop_back();
+    }
+  };
+  // A part's similarities and score bounds, its most promising kept in `kept` (one
+  // heap per thread over all its parts, merged into `first` once at its end).
+  auto finish_part = [&](int from, int to, std::vector<int>& kept) {
+    if (options.jvh) jvh_similarities_part(jvh_query, set, from, to, sims);
+    for (int b = from; b < to; ++b) {
+      upper[static_cast<std::size_t>(b)] = score_of(b, bounds[static_cast<std::size_t>(b)]);
+      keep_most_promising(kept, b);
+    }
+  };
+  auto merge_kept = [&](const std::vector<int>& kept) {
+    const std::lock_guard<SpinLock> guard(first_lock);
+    for (const int b : kept) keep_most_promising(first, b);
+  };
+  const int threads = std::min(options.threads, std::max(1, n / kMinPerThread));
+  {
+    // The bounds are most of a query's work: split them in parts between the threads
+    // when the metric can (each part a run of behaviours, so each product stays batched;
+    // whole lane blocks, so none is computed twice). Small parts, so that a thread that
+    // starts late still takes its share. An empty part asks whether the metric can.
+    constexpr int kLanes = ModelSet::kLanes;
+    const int part = (std::max(kMinPerThread, (n + 16 * threads - 1) / (16 * threads)) + kLanes - 1) / kLanes * kLanes;
+    if ((threads == 1 && n == set.size()) || !prepared->lower_bounds_part(bounds, begin, begin)) {
+      prepared->lower_bounds(bounds);
+      finish_part(begin, end, first);
+    } else {
+      std::atomic<int> next{begin};
+      run_on_threads(threads, [&] {
+        std::vector<int> kept;
+        kept.reserve(top + 1);
+        for (int from = next.fetch_add(part); from < end; from = next.fetch_add(part)) {
+          const int to = std::min(from + part, end);
+          prepared->lower_bounds_part(bounds, from, to);
+          finish_part(from, to, kept);
+        }
+        merge_kept(kept);
+      });
+    }
+  }
 
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::mutex lock;  // guards best
+  SpinLock lock;  // guards best
   std::atomic<double> tau{options.min_score};  // best.back().score once best is full
   auto insert = [&](const Match& match) {
-    const std::lock_guard<std::mutex> guard(lock);
+    const std::lock_guard<SpinLock> guard(lock);
     if (best.size() == top && !better(match, best.back())) return;
     best.insert(std::upper_bound(best.begin(), best.end(), match, better), match);
     if (best.size() > top) best.pop_back();
@@ -187,26 +232,14 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
     });
     return finished.load();
   };
-  // First the `top` most promising, found in one pass: their scores give a threshold
-  // that leaves few behaviours to sort and evaluate (a sort or heap of every behaviour
-  // costs more than their evaluations).
-  std::vector<int> first;
-  first.reserve(top + 1);
-  for (int b = begin; b < end; ++b) {
-    if (first.size() == top && !more_promising(b, first.front())) continue;
-    first.push_back(b);
-    std::push_heap(first.begin(), first.end(), more_promising);  // least promising at the front
-    if (first.size() > top) {
-      std::pop_heap(first.begin(), first.end(), more_promising);
-      first.pop_back();
-    }
-  }
   std::sort(first.begin(), first.end(), more_promising);
-  evaluate(first);
-  if (first.size() < static_cast<std::size_t>(n)) {
-    // The rest that could still enter, most promising first.
+  const bool done_within_first = evaluate(first);
+  const int last_first = first.back();
+  // The rest are less promising than the last of the first: none can enter unless it can.
+  if (!done_within_first && first.size() < static_cast<std::size_t>(n) &&
+      upper[static_cast<std::size_t>(last_first)] >= tau.load()) {
+    // Those that still could, most promising first.
     const double threshold = tau.load();
-    const int last_first = first.back();
     std::vector<int> rest;
     for (int b = begin; b < end; ++b) {
       if (upper[static_cast<std::size_t>(b)] >= threshold && more_promising(last_first, b)) rest.push_back(b);
