@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/worker_pool.hpp"
 #include "features/body_features.hpp"
 #include "features/resample.hpp"
 #include "io/motion_file.hpp"
@@ -198,6 +199,7 @@ std::vector<QueryHit> hits_of(const LoadedIndex& index, const std::vector<Match>
 
 Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const FeatureMatrix& query,
                                           const QuerySettings& settings) {
+  WorkerPool::shared().expect(settings.threads);
   auto metric = make_metric(settings.method, settings.retrieval);
   if (!metric) return metric.take_error();
   RetrievalModel model = make_model(query);
@@ -268,6 +270,8 @@ Expected<std::vector<Match>> rank_take(const LoadedIndex& index,
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const Take& take,
                                                const QuerySettings& settings,
                                                const JointMapping* mapping) {
+  // The ranking's threads get ready while the take becomes features (rank.cpp).
+  WorkerPool::shared().expect(settings.threads);
   auto metric = make_metric(settings.method, settings.retrieval);
   if (!metric) return metric.take_error();
   auto options = rank_options(settings, nullptr);

@@ -13,6 +13,14 @@
 
 namespace ps {
 
+// Tells the core this thread is waiting on a flag (x86's pause: less power, and the
+// other hyperthread or the lock's holder gets the pipeline).
+inline void cpu_relax() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#endif
+}
+
 class SpinLock {
  public:
   void lock() noexcept {
@@ -21,9 +29,7 @@ class SpinLock {
         if (spins++ > 4096) {
           std::this_thread::yield();  // the holder was descheduled: let it run
         } else {
-#if defined(__x86_64__) || defined(__i386__)
-          _mm_pause();
-#endif
+          cpu_relax();
         }
       }
     }

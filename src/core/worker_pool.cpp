@@ -1,6 +1,9 @@
 #include "core/worker_pool.hpp"
 
+#include <algorithm>
 #include <chrono>
+
+#include "core/spin_lock.hpp"
 
 namespace ps {
 
@@ -19,19 +22,29 @@ WorkerPool& WorkerPool::shared() {
   return pool;
 }
 
+namespace {
+
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+}  // namespace
+
 void WorkerPool::worker_loop() {
-  std::uint64_t seen = 0;
+  std::uint64_t seen = 0, hints_seen = 0;
   std::unique_lock<std::mutex> guard(lock_);
   for (;;) {
-    if (!(generation_ != seen && unclaimed_ > 0) && !stopping_) {
-      // Spin briefly before sleeping: the next parallel step of a query usually follows
-      // within microseconds, and waking a sleeping thread costs more than that.
+    while (!(generation_ != seen && unclaimed_ > 0) && !stopping_) {
+      // Spin briefly before sleeping (longer when a run is expected): the next parallel
+      // step of a query usually follows within microseconds, and waking a sleeping
+      // thread costs more than that.
+      hints_seen = hints_;
       guard.unlock();
-      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
-      while (published_.load(std::memory_order_acquire) == seen && std::chrono::steady_clock::now() < until) {
-      }
+      const std::int64_t until = std::max(now_ns() + 200'000, spin_until_.load(std::memory_order_relaxed));
+      while (published_.load(std::memory_order_acquire) == seen && now_ns() < until) cpu_relax();
       guard.lock();
-      wake_.wait(guard, [&] { return (generation_ != seen && unclaimed_ > 0) || stopping_; });
+      wake_.wait(guard, [&] { return (generation_ != seen && unclaimed_ > 0) || stopping_ || hints_ != hints_seen; });
     }
     if (stopping_) return;
     seen = generation_;
@@ -45,6 +58,18 @@ void WorkerPool::worker_loop() {
     outstanding_.fetch_sub(1, std::memory_order_release);
     if (running_ == 0 && unclaimed_ == 0) finished_.notify_all();
   }
+}
+
+void WorkerPool::expect(int threads, int within_us) {
+  if (threads <= 1) return;
+  const std::int64_t until = now_ns() + std::int64_t{within_us} * 1000;
+  if (spin_until_.load(std::memory_order_relaxed) < until) spin_until_.store(until, std::memory_order_relaxed);
+  {
+    const std::lock_guard<std::mutex> guard(lock_);
+    while (static_cast<int>(workers_.size()) < threads - 1) workers_.emplace_back([this] { worker_loop(); });
+    ++hints_;
+  }
+  wake_.notify_all();
 }
 
 void WorkerPool::run(int threads, const std::function<void()>& work) {
@@ -74,8 +99,7 @@ void WorkerPool::run(int threads, const std::function<void()>& work) {
   // The workers' parts usually end within microseconds of this one; sleeping on the
   // condition variable and being woken would cost more than that.
   const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(500);
-  while (outstanding_.load(std::memory_order_acquire) > 0 && std::chrono::steady_clock::now() < until) {
-  }
+  while (outstanding_.load(std::memory_order_acquire) > 0 && std::chrono::steady_clock::now() < until) cpu_relax();
   std::unique_lock<std::mutex> guard(lock_);
   finished_.wait(guard, [&] { return unclaimed_ == 0 && running_ == 0; });
   job_ = nullptr;

@@ -28,6 +28,12 @@ class WorkerPool {
   // (another caller's), the extra threads are started for this run alone instead.
   void run(int threads, const std::function<void()>& work);
 
+  // A hint that a run of `threads` is coming within about `within_us`: the workers it
+  // needs are started or woken now and spin until then, so that the run does not wait
+  // for a sleeping thread to wake (tens of microseconds on these machines). Called
+  // where a query starts, before its serial steps (reading the take, its features).
+  void expect(int threads, int within_us = 2000);
+
  private:
   void worker_loop();
 
@@ -39,6 +45,8 @@ class WorkerPool {
   std::uint64_t generation_ = 0;
   std::atomic<std::uint64_t> published_{0};  // generation_, readable without the lock (spinning)
   std::atomic<int> outstanding_{0};          // calls of the current run not yet returned
+  std::atomic<std::int64_t> spin_until_{0};  // steady_clock ns: workers spin, not sleep, until then
+  std::uint64_t hints_ = 0;                  // expect() calls, to wake sleeping workers
   int unclaimed_ = 0;  // calls of the current job not yet taken by a worker
   int running_ = 0;    // calls taken and not yet returned
   bool stopping_ = false;

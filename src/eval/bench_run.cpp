@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "core/worker_pool.hpp"
 #include "eval/measure.hpp"
 #include "puppet/take_file.hpp"
 #include "retrieval/metric.hpp"
@@ -135,8 +136,9 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   struct QueryTime {
     double total_ms, rank_ms;
   };
-  auto timed_query = [&](int q, const auto& ranker) -> Expected<QueryTime> {
+  auto timed_query = [&](int q, const auto& ranker, int threads) -> Expected<QueryTime> {
     const auto start = Clock::now();
+    WorkerPool::shared().expect(threads);  // as run_take_query does (app/query.cpp)
     auto features = take_features(takes[static_cast<std::size_t>(q) % takes.size()], index.query_skeleton,
                                   index.feature_fps);
     if (!features) return features.take_error();
@@ -189,7 +191,7 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
       for (int q = 0; q < settings.queries; ++q) {
         auto ms = timed_query(q, [&](const RetrievalModel& model) {
           return reference_rank(config.method, model, *set, retrieval, options);
-        });
+        }, 1);
         if (!ms) return ms.take_error();
         times.push_back(ms->total_ms);
         if (ms_since(budget_start) > settings.baseline_budget_s * 1000) break;
@@ -203,7 +205,7 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
       options.threads = threads;
       options.top_n = 10;
       for (int q = 0; q < settings.queries; ++q) {
-        auto ms = timed_query(q, [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); });
+        auto ms = timed_query(q, [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); }, threads);
         if (!ms) return ms.take_error();
         times.push_back(ms->total_ms);
         rank_times.push_back(ms->rank_ms);

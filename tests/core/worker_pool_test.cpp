@@ -1,6 +1,8 @@
 #include "core/worker_pool.hpp"
 
 #include <atomic>
+#include <chrono>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -36,6 +38,28 @@ TEST(WorkerPool, SharesWorkThroughACounterAndWaitsForAll) {
     });
     ASSERT_EQ(sum.load(), 999L * 1000 / 2) << "round " << round;
   }
+}
+
+// expect() starts the workers a run will need and wakes sleeping ones; runs after it,
+// soon or once the workers have gone back to sleep, still use every thread once.
+TEST(WorkerPool, RunsAfterAnExpectedRunUseEveryThread) {
+  WorkerPool pool;
+  pool.expect(3, 1000);
+  for (const int pause_us : {0, 5000, 0}) {
+    std::this_thread::sleep_for(std::chrono::microseconds(pause_us));  // 5 ms: past the spin, asleep
+    pool.expect(3, 1000);
+    std::mutex lock;
+    std::set<std::thread::id> ids;
+    pool.run(3, [&] {
+      const std::lock_guard<std::mutex> guard(lock);
+      ids.insert(std::this_thread::get_id());
+    });
+    EXPECT_EQ(ids.size(), 3u) << "after a pause of " << pause_us << " us";
+  }
+  pool.expect(1);  // nothing to get ready
+  int calls = 0;
+  pool.run(1, [&] { ++calls; });
+  EXPECT_EQ(calls, 1);
 }
 
 TEST(WorkerPool, TwoCallersAtOnceBothFinish) {
