@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -48,11 +49,23 @@ class ImportKill : public ::testing::Test {
 TEST_F(ImportKill, RandomKillsAlwaysLeaveAValidIndex) {
   const auto db = dir_ / "index.db";
   const auto input = test::cmu("asf-amc");
+  // Kills are timed within the span of a whole import in this build (a release build
+  // imports several times faster than the sanitizer build), so they land during it.
+  const auto timing_start = std::chrono::steady_clock::now();
+  {
+    const pid_t whole = start_import(dir_ / "timing.db", input);
+    int whole_status = 0;
+    ::waitpid(whole, &whole_status, 0);
+    ASSERT_TRUE(WIFEXITED(whole_status) && WEXITSTATUS(whole_status) == 0);
+  }
+  const auto whole_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                            std::chrono::steady_clock::now() - timing_start).count();
   std::mt19937 rng(2024);
-  std::uniform_int_distribution<int> delay_ms(20, 1500);
+  std::uniform_int_distribution<long> delay_ms(std::clamp<long>(whole_ms / 50, 5, 20),
+                                               std::clamp<long>(whole_ms * 9 / 10, 10, 1500));
   int killed_midway = 0;
   for (int round = 0; round < rounds(); ++round) {
-    if (round % 5 == 0) {  // start over now and then, so kills land early as well as late
+    if (round % 2 == 0) {  // start over every other round, so kills land early as well as late
       for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db.string() + suffix);
     }
     const pid_t child = start_import(db, input);
