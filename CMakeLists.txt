@@ -30,6 +30,11 @@ if(PUPPETSEARCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(PUPPETSEARCH_SANITIZE OR PUPPETSEARCH_FUZZ)
+  # The ranking's lane kernels for the default d = 5 only (retrieval/subspace_lanes.hpp):
+  # under the sanitizers each further size costs minutes of compilation.
+  add_compile_definitions(PUPPETSEARCH_LANES_DEFAULT_DIMS_ONLY)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)

@@ -229,11 +229,15 @@ void lane_block_bounds(const float* block, const float* q, const float* w, float
       x[i][col] = v * inverse_pivot[i];
     }
   }
+  LaneD xd[D][D];
+  for (int col = 0; col < D; ++col) {
+    for (int i = col; i < D; ++i) xd[i][col] = x[i][col].template cast<double>();
+  }
   LaneD s1 = LaneD::Zero(), s2 = LaneD::Zero();
   for (int p = 0; p < D; ++p) {
     for (int r = p; r < D; ++r) {
       LaneD v = LaneD::Zero();
-      for (int i = r; i < D; ++i) v += x[i][p].template cast<double>() * x[i][r].template cast<double>();
+      for (int i = r; i < D; ++i) v += xd[i][p] * xd[i][r];
       if (p == r) {
         s1 += v;
         s2 += v * v;

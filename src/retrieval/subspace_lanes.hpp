@@ -11,9 +11,15 @@
 namespace ps {
 
 // The kernel compiled for d (1 to ModelSet::kMaxLaneDims), null for another d:
-// make(std::integral_constant<int, D>{}) returns the kernel for D.
+// make(std::integral_constant<int, D>{}) returns the kernel for D. Sanitizer builds
+// (PUPPETSEARCH_LANES_DEFAULT_DIMS_ONLY) compile the paper's d = 5 alone and take the
+// general path for other d: each size of these unrolled kernels costs minutes of
+// compilation under ASan.
 template <class Kernel, class Make>
 Kernel for_lane_dims(int d, const Make& make) {
+#ifdef PUPPETSEARCH_LANES_DEFAULT_DIMS_ONLY
+  return d == 5 ? make(std::integral_constant<int, 5>{}) : nullptr;
+#endif
   switch (d) {
     case 1: return make(std::integral_constant<int, 1>{});
     case 2: return make(std::integral_constant<int, 2>{});
