@@ -2,9 +2,11 @@
 // canonical angle between the query's and the behaviour's d-dimensional subspaces is
 // the largest eigenvalue of H^T Q Q^T H; the distance is 1 minus it, in [0, 1].
 //
-// The lower bounds come from one product Q^T [H_1 ... H_n] over all bases and, per
-// behaviour, an upper bound on the largest eigenvalue of the small matrix from its
-// trace and Frobenius norm; the exact eigenvalue is only solved for candidates.
+// The lower bounds come from Q^T H_b for eight behaviours at a time (the lane bases)
+// and, per behaviour, the larger of two bounds on the small matrix: one from its trace
+// and Frobenius norm, one from the inverse moments of its complement N = I - M
+// (small_eigen.hpp), nearly exact for close matches. The exact eigenvalue is only
+// solved (by Laguerre's method) for candidates.
 #include <algorithm>
 #include <cmath>
 #include <optional>
