@@ -98,8 +98,8 @@ void WorkerPool::run(int threads, const std::function<void()>& work) {
   work();
   // The workers' parts usually end within microseconds of this one; sleeping on the
   // condition variable and being woken would cost more than that.
-  const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(500);
-  while (outstanding_.load(std::memory_order_acquire) > 0 && std::chrono::steady_clock::now() < until) cpu_relax();
+  const std::int64_t until = now_ns() + 500'000;
+  while (outstanding_.load(std::memory_order_acquire) > 0 && now_ns() < until) cpu_relax();
   std::unique_lock<std::mutex> guard(lock_);
   finished_.wait(guard, [&] { return unclaimed_ == 0 && running_ == 0; });
   job_ = nullptr;

@@ -46,13 +46,21 @@ Eigen::MatrixXd orthonormal(const Eigen::MatrixXd& basis) {
 // bounded from N's inverse moments (small_eigen.hpp). The shift and the margin cover
 // M's float rounding (entries off by ~1e-6).
 constexpr double kShift = 1e-5, kMargin = 2e-5;
+
+// (1 + shift) I - m, row-major into out (m at most kSmallEigenMax square).
+template <class Square>
+void write_complement(const Square& m, double shift, double* out) {
+  const auto n = m.rows();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index j = 0; j < n; ++j) out[i * n + j] = (i == j ? 1.0 + shift : 0.0) - static_cast<double>(m(i, j));
+  }
+}
+
 double smallest_eigenvalue_bound(const SmallMatF& m) {
   const int n = static_cast<int>(m.rows());
   if (n > kSmallEigenMax) return 0.0;
   double complement[kSmallEigenMax * kSmallEigenMax];
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) complement[i * n + j] = (i == j ? 1.0 + kShift : 0.0) - static_cast<double>(m(i, j));
-  }
+  write_complement(m, kShift, complement);
   const auto moments = inverse_moments(complement, n, 0.0);
   if (!moments) return 0.0;
   return std::max(0.0, smallest_eigenvalue_gap_bound(*moments, n) - kShift - kMargin);
@@ -72,9 +80,7 @@ std::optional<double> smallest_eigenvalue_of_complement(const Square& m) {
   const int n = static_cast<int>(m.rows());
   if (n > kSmallEigenMax) return std::nullopt;
   double complement[kSmallEigenMax * kSmallEigenMax];
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) complement[i * n + j] = (i == j ? 1.0 : 0.0) - m(i, j);
-  }
+  write_complement(m, 0.0, complement);
   const auto smallest = smallest_eigenvalue(complement, n);
   if (!smallest) return std::nullopt;
   return std::clamp(*smallest, 0.0, 1.0);
