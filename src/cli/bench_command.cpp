@@ -69,7 +69,7 @@ Run add_bench_command(CLI::App& app) {
   command->add_flag("--no-baseline", args->no_baseline, "skip the plain Eigen implementation");
   command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
   command->add_flag("--json", args->json,
-                    "print a JSON array of {method, jvh, exact, threads, behaviors, median_ms, rank_median_ms, baseline_median_ms}");
+                    "print a JSON array of {method, jvh, exact, threads, behaviors, median_ms, rank_median_ms, rank_speedup, baseline_median_ms}");
   add_input_options(*command, args->input);
 
   return [args] {

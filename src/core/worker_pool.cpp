@@ -24,6 +24,8 @@ WorkerPool& WorkerPool::shared() {
 
 namespace {
 
+thread_local int current_slot = 0;
+
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
       .count();
@@ -31,7 +33,10 @@ std::int64_t now_ns() {
 
 }  // namespace
 
-void WorkerPool::worker_loop() {
+int WorkerPool::slot() noexcept { return current_slot; }
+
+void WorkerPool::worker_loop(int index) {
+  current_slot = index + 1;
   std::uint64_t seen = 0, hints_seen = 0;
   std::unique_lock<std::mutex> guard(lock_);
   for (;;) {
@@ -60,13 +65,20 @@ void WorkerPool::worker_loop() {
   }
 }
 
+void WorkerPool::start_workers(int count) {
+  while (static_cast<int>(workers_.size()) < count) {
+    const int index = static_cast<int>(workers_.size());
+    workers_.emplace_back([this, index] { worker_loop(index); });
+  }
+}
+
 void WorkerPool::expect(int threads, int within_us) {
   if (threads <= 1) return;
   const std::int64_t until = now_ns() + std::int64_t{within_us} * 1000;
   if (spin_until_.load(std::memory_order_relaxed) < until) spin_until_.store(until, std::memory_order_relaxed);
   {
     const std::lock_guard<std::mutex> guard(lock_);
-    while (static_cast<int>(workers_.size()) < threads - 1) workers_.emplace_back([this] { worker_loop(); });
+    start_workers(threads - 1);
     ++hints_;
   }
   wake_.notify_all();
@@ -87,7 +99,7 @@ void WorkerPool::run(int threads, const std::function<void()>& work) {
   }
   {
     const std::lock_guard<std::mutex> guard(lock_);
-    while (static_cast<int>(workers_.size()) < threads - 1) workers_.emplace_back([this] { worker_loop(); });
+    start_workers(threads - 1);
     job_ = &work;
     unclaimed_ = threads - 1;
     outstanding_.store(threads - 1, std::memory_order_relaxed);

@@ -34,8 +34,15 @@ class WorkerPool {
   // where a query starts, before its serial steps (reading the take, its features).
   void expect(int threads, int within_us = 2000);
 
+  // The calling thread's place in a run: 0 for the thread that called run() (or any
+  // thread not the pool's), k + 1 for the pool's worker k. The same worker serves the
+  // same place from run to run, so that work split by place (StableSplit) stays on one
+  // core's caches.
+  static int slot() noexcept;
+
  private:
-  void worker_loop();
+  void worker_loop(int index);
+  void start_workers(int count);  // lock_ held: until there are `count` workers
 
   std::mutex run_lock_;  // one run at a time uses the kept workers
   std::mutex lock_;

@@ -1,10 +1,13 @@
 #include "eval/bench_run.hpp"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 
 #include <fmt/format.h>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "core/worker_pool.hpp"
@@ -48,6 +51,29 @@ std::string paper_figures(const BenchRow& row) {
   return "";
 }
 
+// What more threads can gain at all on this machine at the moment: plain arithmetic in
+// registers, no memory traffic, split into parts taken by the pool's threads as the
+// ranking's bounds are, about as long as a subspace query's ranking on one thread
+// (the two cores of these machines do not always run at the same speed, nor alone).
+double arithmetic_ms(int threads) {
+  constexpr int kParts = 32, kSteps = 3000;
+  using Chains = Eigen::Array<float, 32, 1>;  // independent multiply-add chains
+  std::array<float, kParts> sums{};
+  std::atomic<int> next{0};
+  const auto start = Clock::now();
+  WorkerPool::shared().run(threads, [&] {
+    for (int part = next.fetch_add(1); part < kParts; part = next.fetch_add(1)) {
+      Chains a = Chains::LinSpaced(static_cast<float>(part), static_cast<float>(part) + 1.0f);
+      for (int step = 0; step < kSteps; ++step) a = a * 0.999999f + 1e-7f;
+      sums[static_cast<std::size_t>(part)] = a.sum();
+    }
+  });
+  const double ms = ms_since(start);
+  volatile float sink = 0;  // keeps the work
+  for (const float v : sums) sink = sink + v;
+  return ms;
+}
+
 }  // namespace
 
 Expected<ModelSet> grow_model_set(const ModelSet& set, int count, std::uint64_t seed,
@@ -77,6 +103,7 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
                                 const BenchSettings& settings, const std::function<void(int, int)>& progress) {
   if (takes.empty()) return make_error(ErrorKind::usage, "the benchmark needs at least one take");
   if (settings.queries < 1) return make_error(ErrorKind::usage, "queries must be at least 1");
+  if (settings.threads.empty()) return make_error(ErrorKind::usage, "no thread count to time");
   for (int t : settings.threads) {
     if (t < 1 || t > 256) return make_error(ErrorKind::usage, "threads must be in [1, 256], got {}", t);
   }
@@ -96,24 +123,19 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   report.features_mb = feature_floats * 4 / 1e6;
   report.model_set_mb = model_bytes(*set) / 1e6;
 
-  // Take to features alone, once per take (it is part of every row's time); a take
-  // that cannot be queried fails here, before any row.
-  std::vector<double> take_ms;
+  // Take to features, then the model from those features, once per take (both are part
+  // of every row's time); a take that cannot be queried fails here, before any row.
+  std::vector<double> take_ms, model_ms;
   for (const auto& take : takes) {
-    const auto start = Clock::now();
+    auto start = Clock::now();
     auto features = take_features(take, index.query_skeleton, index.feature_fps);
     if (!features) return features.take_error();
     take_ms.push_back(ms_since(start));
-  }
-  report.median_take_ms = median(take_ms);
-  std::vector<double> model_ms;
-  for (const auto& take : takes) {
-    auto features = take_features(take, index.query_skeleton, index.feature_fps);
-    if (!features) return features.take_error();
-    const auto start = Clock::now();
+    start = Clock::now();
     const RetrievalModel model = make_model(std::move(*features));
     model_ms.push_back(ms_since(start));
   }
+  report.median_take_ms = median(take_ms);
   report.median_model_ms = median(model_ms);
   // A real query retargets the take onto every skeleton group of the index (the grown
   // copies below keep no skeletons, so the rows use the query skeleton's alone): the
@@ -175,6 +197,8 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
 
   int done = 0;
   const int total = static_cast<int>(configs.size());
+  const int most_threads = *std::max_element(settings.threads.begin(), settings.threads.end());
+  std::vector<double> ceiling;  // paired ratios of the plain arithmetic loop
   for (const auto& config : configs) {
     RetrievalSettings retrieval = settings.retrieval;
     retrieval.exact = config.exact;
@@ -198,22 +222,49 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
       }
       baseline = median(times);
     }
-    for (int threads : settings.threads) {
-      std::vector<double> times, rank_times;
-      RankOptions options;
-      options.jvh = config.jvh;
-      options.threads = threads;
-      options.top_n = 10;
-      for (int q = 0; q < settings.queries; ++q) {
-        auto ms = timed_query(q, [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); }, threads);
+    // Every thread count on the same query back to back, in an order that rotates, so
+    // that the machine's slower moments fall on them alike; the speed-up is the median of
+    // the paired ratios. A ceiling pair follows each query's (see arithmetic_ms).
+    const std::size_t counts = settings.threads.size();
+    std::vector<std::vector<double>> times(counts), rank_times(counts);
+    for (int q = 0; q < settings.queries; ++q) {
+      for (std::size_t i = 0; i < counts; ++i) {
+        const std::size_t c = (i + static_cast<std::size_t>(q)) % counts;
+        RankOptions options;
+        options.jvh = config.jvh;
+        options.threads = settings.threads[c];
+        options.top_n = 10;
+        auto ranker = [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); };
+        // Once untimed first, so that it finds the caches as a run of queries on this
+        // thread count leaves them, not as the other count's query did.
+        if (auto warm = timed_query(q, ranker, options.threads); !warm) return warm.take_error();
+        auto ms = timed_query(q, ranker, options.threads);
         if (!ms) return ms.take_error();
-        times.push_back(ms->total_ms);
-        rank_times.push_back(ms->rank_ms);
+        times[c].push_back(ms->total_ms);
+        rank_times[c].push_back(ms->rank_ms);
       }
-      report.rows.push_back({config.method, config.jvh, config.exact, threads, set->size(), median(times),
-                             median(rank_times), baseline});
+      if (most_threads > 1) {
+        WorkerPool::shared().expect(most_threads);
+        const double one = arithmetic_ms(1), many = arithmetic_ms(most_threads);
+        ceiling.push_back(one / many);
+      }
+    }
+    for (std::size_t c = 0; c < counts; ++c) {
+      std::optional<double> speedup;
+      if (c > 0) {
+        std::vector<double> ratios;
+        for (std::size_t q = 0; q < rank_times[c].size(); ++q) ratios.push_back(rank_times[0][q] / rank_times[c][q]);
+        speedup = median(ratios);
+      }
+      report.rows.push_back({config.method, config.jvh, config.exact, settings.threads[c], set->size(),
+                             median(times[c]), median(rank_times[c]), baseline, speedup});
     }
     if (progress) progress(++done, total);
+  }
+  if (!ceiling.empty()) {
+    report.ceiling_threads = most_threads;
+    report.ceiling_speedup = median(ceiling);
+    report.ceiling_pairs = static_cast<int>(ceiling.size());
   }
   return report;
 }
@@ -230,12 +281,19 @@ std::string bench_table(const BenchReport& report) {
         "from take file to query models (not in the rows below, which use one skeleton).\n\n",
         report.skeleton_groups, report.median_groups_take_ms);
   }
-  out += "| method | threads | median ms | of which ranking ms | reference ms | speed-up | paper |\n"
-         "|---|---:|---:|---:|---:|---:|---|\n";
+  if (report.ceiling_speedup) {
+    out += fmt::format(
+        "Beside the queries, a plain arithmetic loop of about a query's size, split the same way, ran {:.2f}x "
+        "faster on {} threads than on 1 (median of {} pairs): the most more threads could gain on this machine "
+        "at the time.\n\n",
+        *report.ceiling_speedup, report.ceiling_threads, report.ceiling_pairs);
+  }
+  out += "| method | threads | median ms | of which ranking ms | ranking vs 1st thread count | reference ms | speed-up | paper |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---|\n";
   for (const auto& row : report.rows) {
     const std::string name = row.method + (row.exact ? " exact" : "") + (row.jvh ? " + Jvh" : "");
-    out += fmt::format("| {} | {} | {:.3f} | {:.3f} | {} | {} | {} |\n", name, row.threads, row.median_ms,
-                       row.rank_median_ms,
+    out += fmt::format("| {} | {} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", name, row.threads, row.median_ms,
+                       row.rank_median_ms, row.rank_speedup ? fmt::format("{:.2f}x", *row.rank_speedup) : "-",
                        row.baseline_median_ms ? fmt::format("{:.3f}", *row.baseline_median_ms) : "-",
                        row.baseline_median_ms ? fmt::format("{:.1f}x", *row.baseline_median_ms / row.median_ms) : "-",
                        paper_figures(row));
@@ -253,6 +311,7 @@ std::string bench_json(const BenchReport& report) {
                     {"behaviors", row.behaviors},
                     {"median_ms", row.median_ms},
                     {"rank_median_ms", row.rank_median_ms},
+                    {"rank_speedup", row.rank_speedup ? nlohmann::json(*row.rank_speedup) : nlohmann::json(nullptr)},
                     {"baseline_median_ms", row.baseline_median_ms ? nlohmann::json(*row.baseline_median_ms)
                                                                   : nlohmann::json(nullptr)}});
   }

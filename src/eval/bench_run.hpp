@@ -37,6 +37,10 @@ struct BenchRow {
   double median_ms = 0;       // the whole path, take file to top 10
   double rank_median_ms = 0;  // of it, the ranking alone: from the query's model to the top 10
   std::optional<double> baseline_median_ms;  // single-threaded reference, whole path
+  // The ranking's speed-up over the first thread count timed (usually 1): the median,
+  // over the queries, of the ratio of the two times of the same query, timed back to
+  // back. None for the first thread count's rows.
+  std::optional<double> rank_speedup;
 };
 
 struct BenchReport {
@@ -47,6 +51,10 @@ struct BenchReport {
   double median_model_ms = 0;       // the query's model (PCA, histogram), part of every row's time
   int skeleton_groups = 1;          // of the index as loaded
   double median_groups_take_ms = 0; // take file -> a query model per skeleton group
+  // A plain arithmetic loop's speed-up on the most threads timed, measured between the
+  // queries: the ceiling for the rows' speed-ups at the time. None with one thread.
+  std::optional<double> ceiling_speedup;
+  int ceiling_threads = 1, ceiling_pairs = 0;
   std::vector<BenchRow> rows;
 };
 

@@ -8,6 +8,7 @@
 #include <span>
 
 #include "core/spin_lock.hpp"
+#include "core/stable_split.hpp"
 #include "core/worker_pool.hpp"
 
 namespace ps {
@@ -166,20 +167,23 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   {
     // The bounds are most of a query's work: split them in parts between the threads
     // when the metric can (each part a run of behaviours, so each product stays batched;
-    // whole lane blocks, so none is computed twice). Small parts, so that a thread that
-    // starts late still takes its share. An empty part asks whether the metric can.
+    // whole lane blocks, so none is computed twice), each thread the same parts from one
+    // query to the next (StableSplit). Small parts, so that a thread that starts late or
+    // runs slower gives the rest of its share away. An empty part asks whether the
+    // metric can.
     constexpr int kLanes = ModelSet::kLanes;
     const int part = (std::max(kMinPerThread, (n + 16 * threads - 1) / (16 * threads)) + kLanes - 1) / kLanes * kLanes;
     if ((threads == 1 && n == set.size()) || !prepared->lower_bounds_part(bounds, begin, begin)) {
       prepared->lower_bounds(bounds);
       finish_part(begin, end, first);
     } else {
-      std::atomic<int> next{begin};
+      StableSplit parts((n + part - 1) / part, threads);
       run_on_threads(threads, [&] {
         std::vector<int> kept;
         kept.reserve(top + 1);
-        for (int from = next.fetch_add(part); from < end; from = next.fetch_add(part)) {
-          const int to = std::min(from + part, end);
+        const int slot = WorkerPool::slot();
+        for (int p = parts.next(slot); p >= 0; p = parts.next(slot)) {
+          const int from = begin + p * part, to = std::min(from + part, end);
           prepared->lower_bounds_part(bounds, from, to);
           finish_part(from, to, kept);
         }

@@ -66,6 +66,13 @@ TEST_F(BenchRunTest, CommandPrintsEveryMethodJvhAndThreadCount) {
     EXPECT_GT(row["rank_median_ms"].get<double>(), 0.0);
     EXPECT_LT(row["rank_median_ms"].get<double>(), row["median_ms"].get<double>());
     EXPECT_GT(row["baseline_median_ms"].get<double>(), 0.0);
+    // The two-thread rows carry the paired speed-up over the one-thread rows.
+    ASSERT_TRUE(row.contains("rank_speedup"));
+    if (row["threads"].get<int>() == 1) {
+      EXPECT_TRUE(row["rank_speedup"].is_null());
+    } else {
+      EXPECT_GT(row["rank_speedup"].get<double>(), 0.0);
+    }
     seen.insert({row["method"].get<std::string>(), row["jvh"].get<bool>(), row["exact"].get<bool>(),
                  row["threads"].get<int>()});
   }
@@ -78,6 +85,11 @@ TEST_F(BenchRunTest, CommandPrintsEveryMethodJvhAndThreadCount) {
   const CliRun table = run("bench --db " + (dir_ / "index.db").string() + " --queries 1 --threads 1 --no-baseline");
   ASSERT_EQ(table.status, 0) << table.err;
   EXPECT_NE(table.out.find("Table 4: 540 ms"), std::string::npos) << table.out;
+  EXPECT_EQ(table.out.find("plain arithmetic loop"), std::string::npos) << "no ceiling with one thread";
+  const CliRun two = run("bench --db " + (dir_ / "index.db").string() + " --methods msm --queries 2 --no-baseline");
+  ASSERT_EQ(two.status, 0) << two.err;
+  EXPECT_NE(two.out.find("a plain arithmetic loop"), std::string::npos) << two.out;
+  EXPECT_NE(two.out.find("(median of 4 pairs)"), std::string::npos) << two.out;
   EXPECT_EQ(run("bench --db " + (dir_ / "index.db").string() + " --threads 0 --queries 1").status, 2);
 }
 
