@@ -75,6 +75,7 @@ namespace {
 
 // Fewer behaviours than this per thread are not worth a thread.
 constexpr int kMinPerThread = 64;
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Runs `work` on `threads` threads (this one included) and waits for all.
 void run_on_threads(int threads, const std::function<void()>& work) { WorkerPool::shared().run(threads, work); }
@@ -82,6 +83,196 @@ void run_on_threads(int threads, const std::function<void()>& work) { WorkerPool
 bool better(const Match& a, const Match& b) {
   if (a.score != b.score) return a.score > b.score;
   return a.index < b.index;
+}
+
+// One query's ranking of behaviours [begin, end), in two phases: bound() computes
+// every behaviour's lower bound (and Jvh similarity), hence the best score it could
+// reach, and picks the `top` most promising; evaluate_all() evaluates those, which
+// gives a threshold, then only the rest that can still pass it.
+class Ranking {
+ public:
+  Ranking(const PreparedQuery& prepared, const ModelSet& set, const RankOptions& options, double alpha,
+          const JvhQuery* jvh, int begin, int end, std::size_t top)
+      : prepared_(prepared), set_(set), options_(options), alpha_(alpha), jvh_(jvh), begin_(begin), end_(end),
+        top_(top), threads_(std::min(options.threads, std::max(1, (end - begin) / kMinPerThread))),
+        bounds_(static_cast<std::size_t>(set.size())), upper_(static_cast<std::size_t>(set.size())),
+        sims_(jvh ? static_cast<std::size_t>(set.size()) : 0), tau_(options.min_score) {
+    first_.reserve(2 * top);
+  }
+
+  void bound();
+  std::vector<Match> evaluate_all();
+
+ private:
+  double sim(int b) const { return sims_[static_cast<std::size_t>(b)]; }
+  double upper(int b) const { return upper_[static_cast<std::size_t>(b)]; }
+  double score_of(int b, double distance) const {
+    return jvh_ ? -alpha_ * distance * distance + log_jvh_probability(sim(b)) : -distance;
+  }
+  // Largest distance behaviour b may have and still score at least `threshold`.
+  double distance_limit(int b, double threshold) const {
+    if (!jvh_) return -threshold;
+    const double room = log_jvh_probability(sim(b)) - threshold;
+    return room < -1e-12 ? -1.0 : room <= 0 ? 0.0 : std::sqrt(room / alpha_);
+  }
+  bool more_promising(int a, int b) const {
+    const double ua = upper(a), ub = upper(b);
+    return ua != ub ? ua > ub : a < b;
+  }
+  auto promising_order() const {
+    return [this](int a, int b) { return more_promising(a, b); };
+  }
+  void keep_most_promising(std::vector<int>& kept, int b) const;
+  void finish_part(int from, int to, std::vector<int>& kept);
+  void insert(const Match& match);
+  bool evaluate(std::span<const int> list);
+
+  const PreparedQuery& prepared_;
+  const ModelSet& set_;
+  const RankOptions& options_;
+  const double alpha_;
+  const JvhQuery* jvh_;  // null without Jvh
+  const int begin_, end_;
+  const std::size_t top_;
+  const int threads_;
+  std::vector<double> bounds_;
+  std::vector<double> upper_;  // the best score each behaviour's lower bound allows
+  std::vector<double> sims_;   // Jvh similarities, with Jvh only
+  // The `top` most promising, gathered part by part: their scores give a first
+  // threshold that leaves few behaviours to sort and evaluate (a sort or heap of every
+  // behaviour costs more than their evaluations).
+  std::vector<int> first_;
+  SpinLock first_lock_;
+  std::vector<Match> best_;
+  SpinLock best_lock_;
+  std::atomic<double> tau_;  // best_.back().score once best_ is full
+};
+
+// `kept` a heap of at most top_, the least promising at its front.
+void Ranking::keep_most_promising(std::vector<int>& kept, int b) const {
+  if (kept.size() == top_ && !more_promising(b, kept.front())) return;
+  kept.push_back(b);
+  std::push_heap(kept.begin(), kept.end(), promising_order());
+  if (kept.size() > top_) {
+    std::pop_heap(kept.begin(), kept.end(), promising_order());
+    kept.pop_back();
+  }
+}
+
+// A part's similarities and score bounds, its most promising kept in `kept`.
+void Ranking::finish_part(int from, int to, std::vector<int>& kept) {
+  if (jvh_) jvh_similarities_part(*jvh_, set_, from, to, sims_);
+  for (int b = from; b < to; ++b) {
+    upper_[static_cast<std::size_t>(b)] = score_of(b, bounds_[static_cast<std::size_t>(b)]);
+    keep_most_promising(kept, b);
+  }
+}
+
+void Ranking::bound() {
+  // The bounds are most of a query's work: split them in parts between the threads
+  // when the metric can (each part a run of behaviours, so each product stays batched;
+  // whole lane blocks, so none is computed twice), each thread the same parts from one
+  // query to the next (StableSplit). Small parts, so that a thread that starts late or
+  // runs slower gives the rest of its share away. An empty part asks whether the
+  // metric can.
+  const int n = end_ - begin_;
+  constexpr int kLanes = ModelSet::kLanes;
+  const int part =
+      (std::max(kMinPerThread, (n + 16 * threads_ - 1) / (16 * threads_)) + kLanes - 1) / kLanes * kLanes;
+  if ((threads_ == 1 && n == set_.size()) || !prepared_.lower_bounds_part(bounds_, begin_, begin_)) {
+    prepared_.lower_bounds(bounds_);
+    finish_part(begin_, end_, first_);
+    return;
+  }
+  StableSplit parts((n + part - 1) / part, threads_);
+  run_on_threads(threads_, [&] {
+    std::vector<int> kept;  // one heap per thread over all its parts, merged once at its end
+    kept.reserve(top_ + 1);
+    const int slot = WorkerPool::slot();
+    for (int p = parts.next(slot); p >= 0; p = parts.next(slot)) {
+      const int from = begin_ + p * part, to = std::min(from + part, end_);
+      prepared_.lower_bounds_part(bounds_, from, to);
+      finish_part(from, to, kept);
+    }
+    const std::lock_guard<SpinLock> guard(first_lock_);
+    for (const int b : kept) keep_most_promising(first_, b);
+  });
+}
+
+void Ranking::insert(const Match& match) {
+  const std::lock_guard<SpinLock> guard(best_lock_);
+  if (best_.size() == top_ && !better(match, best_.back())) return;
+  best_.insert(std::upper_bound(best_.begin(), best_.end(), match, better), match);
+  if (best_.size() > top_) best_.pop_back();
+  if (best_.size() == top_) tau_.store(std::max(options_.min_score, best_.back().score));
+}
+
+// Evaluates `list` (most promising first) on the threads, each behaviour against the
+// threshold known when it starts; once one's bound cannot enter, none of the rest can.
+// Abandoned or pruned behaviours surely score below the final threshold, so the result
+// does not depend on the timing. True once a bound could not enter.
+bool Ranking::evaluate(std::span<const int> list) {
+  if (list.empty()) return false;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> finished{false};
+  run_on_threads(std::min<int>(threads_, static_cast<int>(list.size())), [&] {
+    for (std::size_t i = next.fetch_add(1); i < list.size() && !finished.load(std::memory_order_relaxed);
+         i = next.fetch_add(1)) {
+      const int b = list[i];
+      const double threshold = tau_.load();
+      if (upper(b) < threshold) {
+        finished = true;
+        break;
+      }
+      // Slightly widened, so a behaviour abandoned by the metric surely scores below tau.
+      const double limit = threshold == -kInf ? kInf : distance_limit(b, threshold) * (1.0 + 1e-9) + 1e-12;
+      const double distance = limit < 0 ? kInf : prepared_.distance(b, limit);
+      if (!std::isfinite(distance)) continue;
+      const double score = score_of(b, distance);
+      if (score < options_.min_score) continue;
+      Match match;
+      match.index = b;
+      match.distance = distance;
+      match.similarity = jvh_ ? sim(b) : 0.0;
+      match.score = score;
+      insert(match);
+    }
+  });
+  return finished.load();
+}
+
+std::vector<Match> Ranking::evaluate_all() {
+  std::sort(first_.begin(), first_.end(), promising_order());
+  const bool done_within_first = evaluate(first_);
+  const int last_first = first_.back();
+  // The rest are less promising than the last of the first: none can enter unless it can.
+  if (done_within_first || first_.size() >= static_cast<std::size_t>(end_ - begin_) ||
+      upper(last_first) < tau_.load()) {
+    return std::move(best_);
+  }
+  // Those that still could, most promising first.
+  const double threshold = tau_.load();
+  std::vector<int> rest;
+  for (int b = begin_; b < end_; ++b) {
+    if (upper(b) >= threshold && more_promising(last_first, b)) rest.push_back(b);
+  }
+  // In growing chunks, each picked and sorted only when reached: DSPM's looser bounds
+  // can leave thousands, of which a few dozen are evaluated.
+  std::size_t done = 0;
+  while (done < rest.size()) {
+    const std::size_t chunk = std::min(rest.size() - done, std::max<std::size_t>(32, done));
+    const auto from = rest.begin() + static_cast<std::ptrdiff_t>(done);
+    const auto to = from + static_cast<std::ptrdiff_t>(chunk);
+    if (to != rest.end()) std::nth_element(from, to, rest.end(), promising_order());
+    std::sort(from, to, promising_order());
+    if (evaluate(std::span<const int>(&*from, chunk))) break;
+    done += chunk;
+    const double now = tau_.load();  // drop what can no longer enter
+    rest.erase(std::remove_if(rest.begin() + static_cast<std::ptrdiff_t>(done), rest.end(),
+                              [&](int b) { return upper(b) < now; }),
+               rest.end());
+  }
+  return std::move(best_);
 }
 
 }  // namespace
@@ -110,162 +301,14 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   const std::size_t top = options.top_n <= 0 ? static_cast<std::size_t>(n)
                                              : std::min<std::size_t>(static_cast<std::size_t>(options.top_n),
                                                                      static_cast<std::size_t>(n));
-  std::vector<Match> best;
-  if (n == 0 || top == 0) return best;
+  if (n == 0 || top == 0) return std::vector<Match>{};
 
   if (auto usable = metric.check(set); !usable) return usable.take_error();
   const auto prepared = metric.prepare(query, set, weights);
-  const double alpha = metric.alpha();
-  std::vector<double> bounds(static_cast<std::size_t>(set.size()));
-  std::vector<double> sims(options.jvh ? static_cast<std::size_t>(set.size()) : 0);
-  const JvhQuery jvh_query = options.jvh ? prepare_jvh(query.velocity_histogram, weights) : JvhQuery{};
-  auto score_of = [&](int b, double distance) {
-    return options.jvh ? -alpha * distance * distance + log_jvh_probability(sims[static_cast<std::size_t>(b)])
-                       : -distance;
-  };
-  // Largest distance behaviour b may have and still score at least `threshold`.
-  auto distance_limit = [&](int b, double threshold) {
-    if (!options.jvh) return -threshold;
-    const double room = log_jvh_probability(sims[static_cast<std::size_t>(b)]) - threshold;
-    return room < -1e-12 ? -1.0 : room <= 0 ? 0.0 : std::sqrt(room / alpha);
-  };
-  // The best score each behaviour's lower bound allows.
-  std::vector<double> upper(static_cast<std::size_t>(set.size()));
-  auto more_promising = [&](int a, int b) {
-    const double ua = upper[static_cast<std::size_t>(a)], ub = upper[static_cast<std::size_t>(b)];
-    return ua != ub ? ua > ub : a < b;
-  };
-  // The `top` most promising, gathered part by part: their scores will give a first
-  // threshold that leaves few behaviours to sort and evaluate (a sort or heap of
-  // every behaviour costs more than their evaluations).
-  std::vector<int> first;
-  first.reserve(2 * top);
-  SpinLock first_lock;
-  auto keep_most_promising = [&](std::vector<int>& kept, int b) {  // a heap, least promising at the front
-    if (kept.size() == top && !more_promising(b, kept.front())) return;
-    kept.push_back(b);
-    std::push_heap(kept.begin(), kept.end(), more_promising);
-    if (kept.size() > top) {
-      std::pop_heap(kept.begin(), kept.end(), more_promising);
-      kept.pop_back();
-    }
-  };
-  // A part's similarities and score bounds, its most promising kept in `kept` (one
-  // heap per thread over all its parts, merged into `first` once at its end).
-  auto finish_part = [&](int from, int to, std::vector<int>& kept) {
-    if (options.jvh) jvh_similarities_part(jvh_query, set, from, to, sims);
-    for (int b = from; b < to; ++b) {
-      upper[static_cast<std::size_t>(b)] = score_of(b, bounds[static_cast<std::size_t>(b)]);
-      keep_most_promising(kept, b);
-    }
-  };
-  auto merge_kept = [&](const std::vector<int>& kept) {
-    const std::lock_guard<SpinLock> guard(first_lock);
-    for (const int b : kept) keep_most_promising(first, b);
-  };
-  const int threads = std::min(options.threads, std::max(1, n / kMinPerThread));
-  {
-    // The bounds are most of a query's work: split them in parts between the threads
-    // when the metric can (each part a run of behaviours, so each product stays batched;
-    // whole lane blocks, so none is computed twice), each thread the same parts from one
-    // query to the next (StableSplit). Small parts, so that a thread that starts late or
-    // runs slower gives the rest of its share away. An empty part asks whether the
-    // metric can.
-    constexpr int kLanes = ModelSet::kLanes;
-    const int part = (std::max(kMinPerThread, (n + 16 * threads - 1) / (16 * threads)) + kLanes - 1) / kLanes * kLanes;
-    if ((threads == 1 && n == set.size()) || !prepared->lower_bounds_part(bounds, begin, begin)) {
-      prepared->lower_bounds(bounds);
-      finish_part(begin, end, first);
-    } else {
-      StableSplit parts((n + part - 1) / part, threads);
-      run_on_threads(threads, [&] {
-        std::vector<int> kept;
-        kept.reserve(top + 1);
-        const int slot = WorkerPool::slot();
-        for (int p = parts.next(slot); p >= 0; p = parts.next(slot)) {
-          const int from = begin + p * part, to = std::min(from + part, end);
-          prepared->lower_bounds_part(bounds, from, to);
-          finish_part(from, to, kept);
-        }
-        merge_kept(kept);
-      });
-    }
-  }
-
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  SpinLock lock;  // guards best
-  std::atomic<double> tau{options.min_score};  // best.back().score once best is full
-  auto insert = [&](const Match& match) {
-    const std::lock_guard<SpinLock> guard(lock);
-    if (best.size() == top && !better(match, best.back())) return;
-    best.insert(std::upper_bound(best.begin(), best.end(), match, better), match);
-    if (best.size() > top) best.pop_back();
-    if (best.size() == top) tau.store(std::max(options.min_score, best.back().score));
-  };
-  // Evaluates `list` (most promising first) on the threads, each behaviour against
-  // the threshold known when it starts; once one's bound cannot enter, none of the
-  // rest can. Abandoned or pruned behaviours surely score below the final threshold,
-  // so the result does not depend on the timing.
-  // True once a bound could not enter.
-  auto evaluate = [&](std::span<const int> list) {
-    if (list.empty()) return false;
-    std::atomic<std::size_t> next{0};
-    std::atomic<bool> finished{false};
-    run_on_threads(std::min<int>(threads, static_cast<int>(list.size())), [&] {
-      for (std::size_t i = next.fetch_add(1); i < list.size() && !finished.load(std::memory_order_relaxed);
-           i = next.fetch_add(1)) {
-        const int b = list[i];
-        const double threshold = tau.load();
-        if (upper[static_cast<std::size_t>(b)] < threshold) {
-          finished = true;
-          break;
-        }
-        // Slightly widened, so a behaviour abandoned by the metric surely scores below tau.
-        const double limit = threshold == -kInf ? kInf : distance_limit(b, threshold) * (1.0 + 1e-9) + 1e-12;
-        const double distance = limit < 0 ? kInf : prepared->distance(b, limit);
-        if (!std::isfinite(distance)) continue;
-        const double score = score_of(b, distance);
-        if (score < options.min_score) continue;
-        Match match;
-        match.index = b;
-        match.distance = distance;
-        match.similarity = options.jvh ? sims[static_cast<std::size_t>(b)] : 0.0;
-        match.score = score;
-        insert(match);
-      }
-    });
-    return finished.load();
-  };
-  std::sort(first.begin(), first.end(), more_promising);
-  const bool done_within_first = evaluate(first);
-  const int last_first = first.back();
-  // The rest are less promising than the last of the first: none can enter unless it can.
-  if (!done_within_first && first.size() < static_cast<std::size_t>(n) &&
-      upper[static_cast<std::size_t>(last_first)] >= tau.load()) {
-    // Those that still could, most promising first.
-    const double threshold = tau.load();
-    std::vector<int> rest;
-    for (int b = begin; b < end; ++b) {
-      if (upper[static_cast<std::size_t>(b)] >= threshold && more_promising(last_first, b)) rest.push_back(b);
-    }
-    // In growing chunks, each picked and sorted only when reached: DSPM's looser
-    // bounds can leave thousands, of which a few dozen are evaluated.
-    std::size_t done = 0;
-    while (done < rest.size()) {
-      const std::size_t chunk = std::min(rest.size() - done, std::max<std::size_t>(32, done));
-      const auto from = rest.begin() + static_cast<std::ptrdiff_t>(done);
-      const auto to = from + static_cast<std::ptrdiff_t>(chunk);
-      if (to != rest.end()) std::nth_element(from, to, rest.end(), more_promising);
-      std::sort(from, to, more_promising);
-      if (evaluate(std::span<const int>(&*from, chunk))) break;
-      done += chunk;
-      const double now = tau.load();  // drop what can no longer enter
-      rest.erase(std::remove_if(rest.begin() + static_cast<std::ptrdiff_t>(done), rest.end(),
-                                [&](int b) { return upper[static_cast<std::size_t>(b)] < now; }),
-                 rest.end());
-    }
-  }
-  return best;
+  const JvhQuery jvh = options.jvh ? prepare_jvh(query.velocity_histogram, weights) : JvhQuery{};
+  Ranking ranking(*prepared, set, options, metric.alpha(), options.jvh ? &jvh : nullptr, begin, end, top);
+  ranking.bound();
+  return ranking.evaluate_all();
 }
 
 }  // namespace ps
