@@ -1,7 +1,9 @@
 #include "app/query.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <limits>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
@@ -211,7 +213,8 @@ Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const Featur
 }
 
 Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, const Take& take,
-                                                  bool one_skeleton, const JointMapping* mapping) {
+                                                  bool one_skeleton, const JointMapping* mapping,
+                                                  int threads) {
   std::vector<RetrievalModel> models;
   if (one_skeleton || index.groups.size() <= 1) {
     auto features = take_features(take, index.query_skeleton, index.feature_fps, mapping);
@@ -219,10 +222,24 @@ Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, cons
     models.push_back(make_model(std::move(*features)));
     return models;
   }
-  for (const SkeletonGroup& group : index.groups) {
-    auto features = take_features(take, group.skeleton, index.feature_fps, mapping);
-    if (!features) return features.take_error();
-    models.push_back(make_model(std::move(*features)));
+  // The groups are independent (each its own retargeting, kinematics and PCA), and
+  // together they cost more than a subspace ranking: shared between the threads.
+  const std::size_t count = index.groups.size();
+  models.resize(count);
+  std::vector<std::optional<Error>> errors(count);
+  std::atomic<std::size_t> next{0};
+  WorkerPool::shared().run(std::clamp<int>(threads, 1, static_cast<int>(count)), [&] {
+    for (std::size_t g = next.fetch_add(1); g < count; g = next.fetch_add(1)) {
+      auto features = take_features(take, index.groups[g].skeleton, index.feature_fps, mapping);
+      if (features) {
+        models[g] = make_model(std::move(*features));
+      } else {
+        errors[g] = features.take_error();
+      }
+    }
+  });
+  for (auto& error : errors) {
+    if (error) return std::move(*error);  // the first group's, as one thread would report
   }
   return models;
 }
@@ -276,7 +293,7 @@ Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const T
   if (!metric) return metric.take_error();
   auto options = rank_options(settings, nullptr);
   if (!options) return options.take_error();
-  auto models = take_models(index, take, settings.one_skeleton, mapping);
+  auto models = take_models(index, take, settings.one_skeleton, mapping, settings.threads);
   if (!models) return models.take_error();
   auto matches = rank_take(index, *models, **metric, *options, settings.limbs == "auto");
   if (!matches) return matches.take_error();

@@ -11,6 +11,7 @@
 
 #include "app/skeleton_groups.hpp"
 #include "core/error.hpp"
+#include "core/worker_pool.hpp"
 #include "features/feature_joints.hpp"
 #include "index/index.hpp"
 #include "io/read_options.hpp"
@@ -36,7 +37,9 @@ struct QuerySettings {
   // "" or "all": every limb weighs 1; "auto": by how much each moved; else a
   // comma-separated list of limbs (retrieval/weights.hpp).
   std::string limbs = "auto";
-  int threads = 1;
+  // For retargeting onto the skeleton groups and for ranking: every core of the
+  // machine by default (results do not depend on it).
+  int threads = WorkerPool::default_threads();
   // Puppet takes: retarget onto the query skeleton only and rank every behaviour against
   // that (as before skeleton groups), instead of onto each skeleton group's.
   bool one_skeleton = false;
@@ -82,10 +85,12 @@ Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const Featur
                                           const QuerySettings& settings);
 
 // A puppet take's query model retargeted onto each skeleton group's skeleton (in
-// LoadedIndex::groups order), or onto the query skeleton only with `one_skeleton`.
+// LoadedIndex::groups order), or onto the query skeleton only with `one_skeleton`;
+// the groups shared between `threads` threads.
 Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, const Take& take,
                                                   bool one_skeleton,
-                                                  const JointMapping* mapping = nullptr);
+                                                  const JointMapping* mapping = nullptr,
+                                                  int threads = 1);
 
 // Each behaviour ranked against its own group's model (against the only model when
 // there is one), merged best first; options.begin/end are ignored. `auto_limbs`: each

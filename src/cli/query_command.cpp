@@ -68,7 +68,9 @@ Run add_query_command(CLI::App& app) {
   command->add_option("--dims", s.retrieval.subspace_dims, "PCA subspace dimensions (at most 10)")
       ->capture_default_str()->check(CLI::Range(1, 10));
   command->add_option("--seed", s.retrieval.seed, "seed of the DSPM frame draws")->capture_default_str();
-  command->add_option("-j,--threads", s.threads, "threads for ranking")->capture_default_str()
+  command->add_option("-j,--threads", s.threads,
+                      "threads for retargeting onto the skeleton groups and for ranking (default: this "
+                      "machine's cores, at most 8; results do not depend on it)")->capture_default_str()
       ->check(CLI::Range(1, 256));
   command->add_flag("--one-skeleton", s.one_skeleton,
                     "with --take or --device: retarget the take onto the index's query skeleton only, "

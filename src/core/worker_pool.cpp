@@ -35,6 +35,10 @@ std::int64_t now_ns() {
 
 int WorkerPool::slot() noexcept { return current_slot; }
 
+int WorkerPool::default_threads() noexcept {
+  return std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, 8);
+}
+
 void WorkerPool::worker_loop(int index) {
   current_slot = index + 1;
   std::uint64_t seen = 0, hints_seen = 0;

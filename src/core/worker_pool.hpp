@@ -23,6 +23,10 @@ class WorkerPool {
   // The pool shared by the whole process.
   static WorkerPool& shared();
 
+  // The threads a query uses unless told otherwise: the machine's cores, at most 8
+  // (a ranking's parts stop paying for more), 1 when the count is unknown.
+  static int default_threads() noexcept;
+
   // Runs `work` on `threads` threads, the caller's included, and returns when every
   // call has returned. `work` must not throw. When another run is in progress
   // (another caller's), the extra threads are started for this run alone instead.

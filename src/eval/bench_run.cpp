@@ -141,16 +141,23 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   // copies below keep no skeletons, so the rows use the query skeleton's alone): the
   // cost of that step over the index as loaded, file read included.
   report.skeleton_groups = std::max<int>(1, static_cast<int>(index.groups.size()));
-  std::vector<double> group_ms;
-  for (const auto& take : takes) {
-    const auto start = Clock::now();
-    auto read = read_take(take);
-    if (!read) return read.take_error();
-    auto models = take_models(index, *read, false);
-    if (!models) return models.take_error();
-    group_ms.push_back(ms_since(start));
+  const int most_threads = *std::max_element(settings.threads.begin(), settings.threads.end());
+  report.most_threads = most_threads;
+  for (const int threads : {1, most_threads}) {
+    std::vector<double> group_ms;
+    for (int repeat = 0; repeat < 3; ++repeat) {
+      for (const auto& take : takes) {
+        const auto start = Clock::now();
+        WorkerPool::shared().expect(threads);
+        auto read = read_take(take);
+        if (!read) return read.take_error();
+        auto models = take_models(index, *read, false, nullptr, threads);
+        if (!models) return models.take_error();
+        group_ms.push_back(ms_since(start));
+      }
+    }
+    (threads == 1 ? report.median_groups_take_ms : report.median_groups_take_ms_most) = median(group_ms);
   }
-  report.median_groups_take_ms = median(group_ms);
   // One query over the whole path, the take file read, retargeted and modelled each
   // time, ranked by `ranker`; its time in ms.
   // Also the ranking's own time (from the query's model to its top 10), which is what
@@ -197,7 +204,6 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
 
   int done = 0;
   const int total = static_cast<int>(configs.size());
-  const int most_threads = *std::max_element(settings.threads.begin(), settings.threads.end());
   std::vector<double> ceiling;  // paired ratios of the plain arithmetic loop
   for (const auto& config : configs) {
     RetrievalSettings retrieval = settings.retrieval;
@@ -262,7 +268,7 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     if (progress) progress(++done, total);
   }
   if (!ceiling.empty()) {
-    report.ceiling_threads = most_threads;
+    
     report.ceiling_speedup = median(ceiling);
     report.ceiling_pairs = static_cast<int>(ceiling.size());
   }
@@ -276,17 +282,21 @@ std::string bench_table(const BenchReport& report) {
       report.behaviors, report.features_mb, report.model_set_mb, report.model_set_mb / std::max(report.features_mb, 1e-9),
       report.median_take_ms, report.median_model_ms);
   if (report.skeleton_groups > 1) {
+    const std::string shared =
+        report.most_threads > 1
+            ? fmt::format(", {:.2f} ms on {} threads", report.median_groups_take_ms_most, report.most_threads)
+            : "";
     out += fmt::format(
         "The index's behaviours come from {} skeleton groups: a query retargets its take onto each, {:.2f} ms "
-        "from take file to query models (not in the rows below, which use one skeleton).\n\n",
-        report.skeleton_groups, report.median_groups_take_ms);
+        "from take file to query models on 1 thread{} (not in the rows below, which use one skeleton).\n\n",
+        report.skeleton_groups, report.median_groups_take_ms, shared);
   }
   if (report.ceiling_speedup) {
     out += fmt::format(
         "Beside the queries, a plain arithmetic loop of about a query's size, split the same way, ran {:.2f}x "
         "faster on {} threads than on 1 (median of {} pairs): the most more threads could gain on this machine "
         "at the time.\n\n",
-        *report.ceiling_speedup, report.ceiling_threads, report.ceiling_pairs);
+        *report.ceiling_speedup, report.most_threads, report.ceiling_pairs);
   }
   out += "| method | threads | median ms | of which ranking ms | ranking vs 1st thread count | reference ms | speed-up | paper |\n"
          "|---|---:|---:|---:|---:|---:|---:|---|\n";

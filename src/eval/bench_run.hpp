@@ -50,11 +50,13 @@ struct BenchReport {
   double median_take_ms = 0; // take file -> features, part of every row's time
   double median_model_ms = 0;       // the query's model (PCA, histogram), part of every row's time
   int skeleton_groups = 1;          // of the index as loaded
-  double median_groups_take_ms = 0; // take file -> a query model per skeleton group
+  double median_groups_take_ms = 0; // take file -> a query model per skeleton group, 1 thread
+  double median_groups_take_ms_most = 0;  // the same on the most threads timed
   // A plain arithmetic loop's speed-up on the most threads timed, measured between the
   // queries: the ceiling for the rows' speed-ups at the time. None with one thread.
   std::optional<double> ceiling_speedup;
-  int ceiling_threads = 1, ceiling_pairs = 0;
+  int ceiling_pairs = 0;
+  int most_threads = 1;  // of the thread counts timed
   std::vector<BenchRow> rows;
 };
 

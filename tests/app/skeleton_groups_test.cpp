@@ -2,6 +2,7 @@
 // BVH trials split into CMU groups and a BVH group, puppet takes ranked per group (a
 // take made from a BVH behaviour finds it), and a one-skeleton index ranked exactly as
 // without groups.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -164,6 +165,46 @@ TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
   options.begin = 3;
   options.end = 2;
   EXPECT_FALSE(rank(models->front(), *index.set, **metric, options));
+}
+
+// The groups' models made on several threads are exactly those made on one, in group
+// order, and a take no group can use fails the same way.
+TEST_F(SkeletonGroupsTest, GroupModelsOnSeveralThreadsAreThoseOfOne) {
+  const LoadedIndex index = load("both.db");
+  ASSERT_GE(index.groups.size(), 2u);
+  const auto& b = index.behaviors.back();
+  auto clip = read_motion(b.clip);
+  ASSERT_TRUE(clip);
+  auto part = slice(*clip, b.start_frame, b.end_frame);
+  ASSERT_TRUE(part);
+  auto take = take_from_human_clip(*part);
+  ASSERT_TRUE(take) << take.error().describe();
+  const auto one = take_models(index, *take, false, nullptr, 1);
+  ASSERT_TRUE(one) << one.error().describe();
+  ASSERT_EQ(one->size(), index.groups.size());
+  for (const int threads : {2, 3}) {
+    const auto many = take_models(index, *take, false, nullptr, threads);
+    ASSERT_TRUE(many) << many.error().describe();
+    ASSERT_EQ(many->size(), one->size());
+    for (std::size_t g = 0; g < one->size(); ++g) {
+      EXPECT_EQ((*many)[g].features, (*one)[g].features) << "group " << g;
+      EXPECT_EQ((*many)[g].pca.basis, (*one)[g].pca.basis) << "group " << g;
+      EXPECT_EQ((*many)[g].velocity_histogram, (*one)[g].velocity_histogram) << "group " << g;
+    }
+  }
+  // Groups differ in their skeletons, so their models do.
+  EXPECT_NE((*one)[0].features, (*one)[1].features);
+  Take brief = *take;  // 0.1 s: too short for any group
+  const std::size_t keep = static_cast<std::size_t>(std::count_if(
+      brief.times_s.begin(), brief.times_s.end(), [&](double t) { return t - brief.times_s.front() < 0.1; }));
+  brief.times_s.resize(keep);
+  brief.poses.resize(keep);
+  const auto short_one = take_models(index, brief, false, nullptr, 1);
+  const auto short_many = take_models(index, brief, false, nullptr, 2);
+  ASSERT_FALSE(short_one);
+  ASSERT_FALSE(short_many);
+  EXPECT_EQ(short_many.error().describe(), short_one.error().describe());
+  EXPECT_NE(short_many.error().describe().find("at least 0.25 s"), std::string::npos) << short_many.error().describe();
 }
 
 TEST_F(SkeletonGroupsTest, ATakeMadeExactlyFromABvhBehaviourFindsItOnItsOwnSkeleton) {

@@ -58,29 +58,35 @@ TEST_F(ImportKill, RandomKillsAlwaysLeaveAValidIndex) {
     ::waitpid(whole, &whole_status, 0);
     ASSERT_TRUE(WIFEXITED(whole_status) && WEXITSTATUS(whole_status) == 0);
   }
-  const auto whole_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-                            std::chrono::steady_clock::now() - timing_start).count();
+  long whole_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                      std::chrono::steady_clock::now() - timing_start).count();
   std::mt19937 rng(2024);
-  std::uniform_int_distribution<long> delay_ms(std::clamp<long>(whole_ms / 50, 5, 20),
-                                               std::clamp<long>(whole_ms * 9 / 10, 10, 1500));
   int killed_midway = 0;
   for (int round = 0; round < rounds(); ++round) {
-    if (round % 2 == 0) {  // start over every other round, so kills land early as well as late
+    const bool fresh = round % 2 == 0;  // start over every other round, so kills land early as well as late
+    if (fresh) {
       for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db.string() + suffix);
     }
     const pid_t child = start_import(db, input);
     ASSERT_GT(child, 0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    const long delay_ms = std::uniform_int_distribution<long>(std::clamp<long>(whole_ms / 50, 5, 20),
+                                                              std::clamp<long>(whole_ms * 9 / 10, 10, 1500))(rng);
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
     int status = 0;
     if (::waitpid(child, &status, WNOHANG) == 0) {
       ::kill(child, SIGKILL);
       ::waitpid(child, &status, 0);
       ++killed_midway;
+    } else if (fresh) {
+      // A whole import finished sooner than the timing one did (that one may have run
+      // beside other tests): time the next kills by it.
+      whole_ms = std::min(whole_ms, delay_ms);
     }
     if (!std::filesystem::exists(db)) continue;  // killed before the file was created
     EXPECT_EQ(test::check_index(db), "") << "round " << round;
   }
-  EXPECT_GT(killed_midway, rounds() / 2) << "the kills should mostly land during the import";
+  EXPECT_GT(killed_midway, rounds() / 2) << "the kills should mostly land during the import (whole import "
+                                         << whole_ms << " ms at the end)";
   // And the import then completes from whatever was left.
   const pid_t last = start_import(db, input);
   int status = 0;
