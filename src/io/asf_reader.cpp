@@ -75,6 +75,7 @@ class AsfParser {
   bool have_units_ = false, have_root_ = false, have_bones_ = false, have_hierarchy_ = false;
   Vec3 root_position_raw_ = Vec3::Zero();
   Vec3 root_orientation_raw_ = Vec3::Zero();
+  int root_position_line_ = 0, root_orientation_line_ = 0;
 };
 
 Expected<AsfSkeleton> AsfParser::run() {
@@ -196,6 +197,7 @@ Expected<bool> AsfParser::root() {
       auto v = vec3(key);
       if (!v) return v.take_error();
       (key == "position" ? root_position_raw_ : root_orientation_raw_) = *v;
+      (key == "position" ? root_position_line_ : root_orientation_line_) = s_.line_number();
     } else {
       return s_.error_at(key, "unknown :root field {}", ps::quoted(key));
     }
@@ -310,11 +312,22 @@ Status AsfParser::finish() {
   out_.angles_in_degrees = degrees_;
   out_.root_position_m = root_position_raw_ * unit_m;
   out_.root_orientation_deg = root_orientation_raw_ * to_deg;
+  // Finite as written, but past a double once scaled to metres or degrees.
+  if (!out_.root_position_m.allFinite()) {
+    return input_error(out_.file, root_position_line_, 0, "the root's position is too far out");
+  }
+  if (!out_.root_orientation_deg.allFinite()) {
+    return input_error(out_.file, root_orientation_line_, 0, "the root's orientation angles are too large");
+  }
   for (int i = 0; i < count; ++i) {
     out_.bones[i].length_m = raw_lengths_[i] * unit_m;
     out_.bones[i].axis_deg = raw_axes_[i] * to_deg;
     if (!std::isfinite(out_.bones[i].length_m)) {
       return input_error(out_.file, out_.bones[i].line, 0, "bone {} is too long", ps::quoted(out_.bones[i].name));
+    }
+    if (!out_.bones[i].axis_deg.allFinite()) {
+      return input_error(out_.file, out_.bones[i].line, 0, "bone {}'s axis angles are too large",
+                         ps::quoted(out_.bones[i].name));
     }
   }
   return ok();

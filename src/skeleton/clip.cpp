@@ -23,6 +23,12 @@ Status Clip::validate() const {
       translations.size() != static_cast<std::size_t>(frames) * translated_joints.size()) {
     return make_error(ErrorKind::internal, "clip arrays do not match its frame count");
   }
+  for (std::size_t i = 0; i < rotations.size(); ++i) {
+    if (!rotations[i].coeffs().allFinite()) {
+      return make_error(ErrorKind::bad_input, "frame {}: a joint rotation is not a finite rotation",
+                        i / static_cast<std::size_t>(skeleton->size()));
+    }
+  }
   for (std::size_t i = 0; i < translations.size(); ++i) {
     if (!translations[i].allFinite() || translations[i].cwiseAbs().maxCoeff() > kMaxLength_m) {
       return make_error(ErrorKind::bad_input,

@@ -125,6 +125,19 @@ TEST(AsfParse, RejectsBadDofsAndLimits) {
   expect_bad(replaced(kAsf, "order TX TY TZ RX RY RZ", "order TX TY TZ RX RY RW"), 8, "root channel");
 }
 
+// Numbers a double holds as written but not once scaled to metres or degrees (radians
+// times 57.3, lengths divided by a small :units length) are named at their line.
+TEST(AsfParse, RejectsValuesThatOverflowOnceScaled) {
+  const std::string radians = replaced(kAsf, "  angle deg\n", "  angle rad\n");
+  expect_bad(replaced(radians, "axis 0 0 90 XYZ", "axis 0 0 1.1e307 XYZ"), 24, "'b''s axis angles are too large");
+  expect_bad(replaced(radians, "   orientation 0 0 0\n", "   orientation 0 1e307 0\n"), 11,
+             "orientation angles are too large");
+  const std::string tiny_unit = replaced(kAsf, "  length 0.45\n", "  length 1e-300\n");
+  expect_bad(replaced(tiny_unit, "   position 0 0 0\n", "   position 0 1e300 0\n"), 10, "position is too far out");
+  // Large but finite once scaled: accepted.
+  EXPECT_TRUE(parse_asf(replaced(radians, "axis 0 0 90 XYZ", "axis 0 0 1e300 XYZ"), "t.asf"));
+}
+
 TEST(AsfParse, RejectsBadNumbers) {
   for (const std::string bad : {"nan", "inf", "-inf", "1e999", "0.0-7.5", "1..2", "0x10", "--1", ""}) {
     const std::string direction = "direction " + bad + " 2 0";

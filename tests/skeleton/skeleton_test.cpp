@@ -1,6 +1,8 @@
 // Raw -> runtime skeleton building, and forward kinematics on a small chain.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "skeleton/kinematics.hpp"
 #include "skeleton/skeleton.hpp"
 
@@ -92,6 +94,12 @@ TEST(Clip, ValidateCatchesShapeMismatchAndSliceChecksRange) {
   EXPECT_FALSE(clip.validate());
   clip.rotations.push_back(Quat::Identity());
   EXPECT_TRUE(clip.validate());
+  clip.rotations[1].x() = std::nan("");  // a rotation from an angle past a double's range
+  const auto bad = clip.validate();
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("frame 1: a joint rotation is not a finite rotation"), std::string::npos)
+      << bad.error().describe();
+  clip.rotations[1] = Quat::Identity();
   EXPECT_FALSE(slice(clip, 1, 1));
   EXPECT_FALSE(slice(clip, 0, 3));
   const auto one = slice(clip, 1, 2);
