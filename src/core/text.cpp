@@ -1,5 +1,9 @@
 #include "core/text.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <charconv>
 #include <cmath>
 
@@ -116,10 +120,33 @@ std::string quoted(std::string_view token) {
   return out;
 }
 
+namespace {
+
+// A control character no text format here allows: below 0x20 and not one of \t \n \v
+// \f \r (9 to 13).
+inline bool binary_byte(char c) {
+  const auto byte = static_cast<unsigned char>(c);
+  return byte < 0x20 && static_cast<unsigned char>(byte - 9) > 4;
+}
+
+}  // namespace
+
 bool looks_binary(std::string_view text) {
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte < 0x20 && c != '\t' && c != '\n' && c != '\r' && c != '\f' && c != '\v') return true;
+  std::size_t at = 0;
+#if defined(__SSE2__)
+  // 16 bytes at a time (a byte at a time was a tenth of a take's query time): unsigned
+  // b < 0x20 and b - 9 <= 4 as min(b, limit) == b.
+  const __m128i below = _mm_set1_epi8(0x1f), nine = _mm_set1_epi8(9), four = _mm_set1_epi8(4);
+  for (; at + 16 <= text.size(); at += 16) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(text.data() + at));
+    const __m128i control = _mm_cmpeq_epi8(_mm_min_epu8(v, below), v);
+    const __m128i shifted = _mm_sub_epi8(v, nine);
+    const __m128i spacing = _mm_cmpeq_epi8(_mm_min_epu8(shifted, four), shifted);
+    if (_mm_movemask_epi8(_mm_andnot_si128(spacing, control)) != 0) return true;
+  }
+#endif
+  for (; at < text.size(); ++at) {
+    if (binary_byte(text[at])) return true;
   }
   return false;
 }

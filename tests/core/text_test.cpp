@@ -82,6 +82,18 @@ TEST(Text, QuotedEscapesControlBytesAndCuts) {
   EXPECT_EQ(quoted(std::string(50, 'x')), "'" + std::string(40, 'x') + "...'");
   EXPECT_TRUE(looks_binary(std::string_view("ab\0c", 4)));
   EXPECT_FALSE(looks_binary("a\tb\r\nc \xC3\xA9"));
+  // Every byte value at every place of a block and of the tail: flagged exactly when it
+  // is a control character other than \t \n \v \f \r.
+  for (const std::size_t size : {std::size_t{1}, std::size_t{63}, std::size_t{64}, std::size_t{200}}) {
+    for (const std::size_t at : {std::size_t{0}, size / 2, size - 1}) {
+      for (int value = 0; value < 256; ++value) {
+        std::string text(size, 'x');
+        text[at] = static_cast<char>(value);
+        const bool control = value < 0x20 && !(value >= '\t' && value <= '\r');
+        ASSERT_EQ(looks_binary(text), control) << "byte " << value << " at " << at << " of " << size;
+      }
+    }
+  }
 }
 
 TEST(Error, DescribeNamesFileLineColumn) {
