@@ -13,6 +13,7 @@
 #include "puppet/retarget.hpp"
 #include "puppet/take_file.hpp"
 #include "retrieval/settings.hpp"
+#include "behaviour_take.hpp"
 #include "support/data.hpp"
 
 namespace ps {
@@ -78,11 +79,7 @@ TEST_F(QueryTest, ATakeMadeFromABehaviourFindsItUnderDspm) {
   int tried = 0;
   for (std::size_t i = 0; i < index.behaviors.size(); i += 4) {
     const auto& b = index.behaviors[i];
-    auto clip = read_motion(b.clip);
-    ASSERT_TRUE(clip);
-    auto part = slice(*clip, b.start_frame, b.end_frame);
-    ASSERT_TRUE(part);
-    auto take = take_from_human_clip(*part);
+    auto take = test::take_of(b);
     ASSERT_TRUE(take) << take.error().describe();
     const auto path = dir_ / ("b" + std::to_string(b.id) + ".take.csv");
     ASSERT_TRUE(write_take(*take, path));

@@ -18,6 +18,7 @@
 #include "puppet/retarget.hpp"
 #include "puppet/take_file.hpp"
 #include "retrieval/metric.hpp"
+#include "behaviour_take.hpp"
 #include "support/data.hpp"
 
 namespace ps {
@@ -124,12 +125,8 @@ TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
 
   // rank() over a group's range is the full ranking restricted to it.
   const auto& b = index.behaviors[static_cast<std::size_t>(index.groups[1].begin)];
-  auto clip = read_motion(b.clip);
-  ASSERT_TRUE(clip);
-  auto part = slice(*clip, b.start_frame, b.end_frame);
-  ASSERT_TRUE(part);
-  auto take = take_from_human_clip(*part);
-  ASSERT_TRUE(take);
+  auto take = test::take_of(b);
+  ASSERT_TRUE(take) << take.error().describe();
   auto models = take_models(index, *take, true);
   ASSERT_TRUE(models);
   auto metric = make_metric("dspm-pca", RetrievalSettings{});
@@ -173,11 +170,7 @@ TEST_F(SkeletonGroupsTest, GroupModelsOnSeveralThreadsAreThoseOfOne) {
   const LoadedIndex index = load("both.db");
   ASSERT_GE(index.groups.size(), 2u);
   const auto& b = index.behaviors.back();
-  auto clip = read_motion(b.clip);
-  ASSERT_TRUE(clip);
-  auto part = slice(*clip, b.start_frame, b.end_frame);
-  ASSERT_TRUE(part);
-  auto take = take_from_human_clip(*part);
+  auto take = test::take_of(b);
   ASSERT_TRUE(take) << take.error().describe();
   const auto one = take_models(index, *take, false, nullptr, 1);
   ASSERT_TRUE(one) << one.error().describe();
@@ -213,11 +206,7 @@ TEST_F(SkeletonGroupsTest, ATakeMadeExactlyFromABvhBehaviourFindsItOnItsOwnSkele
   for (std::size_t i = 0; i < index.behaviors.size(); ++i) {
     const auto& b = index.behaviors[i];
     if (!is_bvh(b)) continue;
-    auto clip = read_motion(b.clip);
-    ASSERT_TRUE(clip);
-    auto part = slice(*clip, b.start_frame, b.end_frame);
-    ASSERT_TRUE(part);
-    auto take = take_from_human_clip(*part);  // undistorted
+    auto take = test::take_of(b);  // undistorted
     ASSERT_TRUE(take) << take.error().describe();
     // A hit: the behaviour or its AMC twin (the same trial, overlapping in time).
     auto hit = [&](const BehaviorEntry& h) {
@@ -262,12 +251,8 @@ TEST_F(SkeletonGroupsTest, ATakeMadeExactlyFromABvhBehaviourFindsItOnItsOwnSkele
 TEST_F(SkeletonGroupsTest, QueryCommandTakesOneSkeleton) {
   const LoadedIndex index = load("both.db");
   const auto& b = index.behaviors[static_cast<std::size_t>(index.groups.back().begin)];
-  auto clip = read_motion(b.clip);
-  ASSERT_TRUE(clip);
-  auto part = slice(*clip, b.start_frame, b.end_frame);
-  ASSERT_TRUE(part);
-  auto take = take_from_human_clip(*part);
-  ASSERT_TRUE(take);
+  auto take = test::take_of(b);
+  ASSERT_TRUE(take) << take.error().describe();
   const auto path = dir_ / "bvh.take.csv";
   ASSERT_TRUE(write_take(*take, path));
   const std::string query = "query --db " + (dir_ / "both.db").string() + " --take " + path.string() +
@@ -299,12 +284,8 @@ TEST_F(SkeletonGroupsTest, AOneSkeletonIndexRanksAsWithoutGroups) {
   for (std::size_t i = 1; i < index.behaviors.size(); ++i) EXPECT_LT(index.behaviors[i - 1].id, index.behaviors[i].id);
   for (std::size_t i = 0; i < index.behaviors.size(); i += 7) {
     const auto& b = index.behaviors[i];
-    auto clip = read_motion(b.clip);
-    ASSERT_TRUE(clip);
-    auto part = slice(*clip, b.start_frame, b.end_frame);
-    ASSERT_TRUE(part);
-    auto take = take_from_human_clip(*part);
-    ASSERT_TRUE(take);
+    auto take = test::take_of(b);
+    ASSERT_TRUE(take) << take.error().describe();
     QuerySettings settings;  // the defaults: DTW + Jvh, automatic limbs
     settings.top = 20;
     const auto grouped = run_take_query(index, *take, settings);
