@@ -134,8 +134,8 @@ inline bool binary_byte(char c) {
 bool looks_binary(std::string_view text) {
   std::size_t at = 0;
 #if defined(__SSE2__)
-  // 16 bytes at a time (a byte at a time was a tenth of a take's query time): unsigned
-  // b < 0x20 and b - 9 <= 4 as min(b, limit) == b.
+  // 16 bytes at a time (a byte at a time was 8% of a take file's way to a query model,
+  // now under 1%): unsigned b < 0x20 and b - 9 <= 4 as min(b, limit) == b.
   const __m128i below = _mm_set1_epi8(0x1f), nine = _mm_set1_epi8(9), four = _mm_set1_epi8(4);
   for (; at + 16 <= text.size(); at += 16) {
     const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(text.data() + at));
