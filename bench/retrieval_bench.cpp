@@ -158,6 +158,54 @@ void BM_Rank(benchmark::State& state, const std::string& name, bool jvh, int thr
   state.counters["speedup"] = ref / (total_ms / static_cast<double>(state.iterations()));
 }
 
+// The same rankings on 1 and on 2 threads, paired as `bench` pairs them: each
+// iteration ranks one query on both counts back to back (the order alternating), each
+// after an untimed run of the next query on that count, so that the machine's slower
+// moments fall on both alike and each finds the caches as queries on its own count
+// leave them (a warm-up on the same query would leave its candidates cached).
+// Counters: one_ms and two_ms (medians) and speedup (the median of the paired ratios).
+void BM_RankTwoThreads(benchmark::State& state, const std::string& name, bool jvh) {
+  const Fixture& f = fixture();
+  if (!f.ok) {
+    state.SkipWithError("no CMU clips under the data folder");
+    return;
+  }
+  auto metric = make_metric(name, {});
+  RankOptions options;
+  options.jvh = jvh;
+  std::vector<double> one, two, ratios;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const RetrievalModel& query = f.queries[i % f.queries.size()];
+    double ms[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      const int c = (k + static_cast<int>(i % 2)) % 2;
+      options.threads = c + 1;
+      WorkerPool::shared().expect(options.threads);
+      benchmark::DoNotOptimize(rank(f.queries[(i + 1) % f.queries.size()], f.set, **metric, options));
+      const auto start = std::chrono::steady_clock::now();
+      auto ranked = rank(query, f.set, **metric, options);
+      ms[c] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      if (!ranked) {
+        state.SkipWithError(ranked.error().describe().c_str());
+        return;
+      }
+      benchmark::DoNotOptimize(ranked->data());
+    }
+    one.push_back(ms[0]);
+    two.push_back(ms[1]);
+    ratios.push_back(ms[0] / ms[1]);
+    ++i;
+  }
+  auto median_of = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+  };
+  state.counters["one_ms"] = median_of(one);
+  state.counters["two_ms"] = median_of(two);
+  state.counters["speedup"] = median_of(ratios);
+}
+
 // The lower bounds alone (the bulk of a subspace query) over the first `count`
 // behaviours, on one thread or split in halves between two: 256 fit in the L2 cache,
 // 3065 do not, so the rows show whether the pass is limited by arithmetic or by
@@ -189,6 +237,13 @@ void BM_Bounds(benchmark::State& state, const std::string& name, int count, int 
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) * count);
 }
+
+BENCHMARK_CAPTURE(BM_RankTwoThreads, dspm_pca, std::string("dspm-pca"), false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_RankTwoThreads, dspm_pca_jvh, std::string("dspm-pca"), true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_RankTwoThreads, sm_pca, std::string("sm-pca"), false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_RankTwoThreads, msm, std::string("msm"), false)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_RankTwoThreads, msm_jvh, std::string("msm"), true)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_RankTwoThreads, dtw, std::string("dtw"), false)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_CAPTURE(BM_Bounds, msm_256, std::string("msm"), 256, 1)->Unit(benchmark::kMicrosecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_Bounds, msm_3065, std::string("msm"), kBehaviours, 1)->Unit(benchmark::kMicrosecond)->UseRealTime();

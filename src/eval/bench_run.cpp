@@ -241,9 +241,11 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
         options.threads = settings.threads[c];
         options.top_n = 10;
         auto ranker = [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); };
-        // Once untimed first, so that it finds the caches as a run of queries on this
-        // thread count leaves them, not as the other count's query did.
-        if (auto warm = timed_query(q, ranker, options.threads); !warm) return warm.take_error();
+        // The next take untimed first, so that the query finds the caches as a run of
+        // queries on this thread count leaves them, not as the other count's did (nor
+        // holding its own candidates: a warm-up on the same take made two-thread DSPM
+        // look 15% faster).
+        if (auto warm = timed_query(q + 1, ranker, options.threads); !warm) return warm.take_error();
         auto ms = timed_query(q, ranker, options.threads);
         if (!ms) return ms.take_error();
         times[c].push_back(ms->total_ms);
