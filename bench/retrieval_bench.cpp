@@ -113,6 +113,14 @@ const Fixture& fixture() {
   return f;
 }
 
+// The fixture, or null once the benchmark is marked skipped for want of data.
+const Fixture* ready_fixture(benchmark::State& state) {
+  const Fixture& f = fixture();
+  if (f.ok) return &f;
+  state.SkipWithError("no CMU clips under the data folder");
+  return nullptr;
+}
+
 double reference_ms(const std::string& name, bool jvh, bool auto_limbs) {
   static std::map<std::string, double> cache;
   const std::string key = name + (jvh ? "+jvh" : "") + (auto_limbs ? "+limbs" : "");
@@ -130,11 +138,9 @@ double reference_ms(const std::string& name, bool jvh, bool auto_limbs) {
 }
 
 void BM_Rank(benchmark::State& state, const std::string& name, bool jvh, int threads, bool auto_limbs) {
-  const Fixture& f = fixture();
-  if (!f.ok) {
-    state.SkipWithError("no CMU clips under the data folder");
-    return;
-  }
+  const Fixture* ready = ready_fixture(state);
+  if (ready == nullptr) return;
+  const Fixture& f = *ready;
   auto metric = make_metric(name, {});
   RankOptions options;
   options.jvh = jvh;
@@ -165,11 +171,9 @@ void BM_Rank(benchmark::State& state, const std::string& name, bool jvh, int thr
 // leave them (a warm-up on the same query would leave its candidates cached).
 // Counters: one_ms and two_ms (medians) and speedup (the median of the paired ratios).
 void BM_RankTwoThreads(benchmark::State& state, const std::string& name, bool jvh) {
-  const Fixture& f = fixture();
-  if (!f.ok) {
-    state.SkipWithError("no CMU clips under the data folder");
-    return;
-  }
+  const Fixture* ready = ready_fixture(state);
+  if (ready == nullptr) return;
+  const Fixture& f = *ready;
   auto metric = make_metric(name, {});
   RankOptions options;
   options.jvh = jvh;
@@ -211,11 +215,9 @@ void BM_RankTwoThreads(benchmark::State& state, const std::string& name, bool jv
 // 3065 do not, so the rows show whether the pass is limited by arithmetic or by
 // memory, and how it scales on two cores. items_per_second: behaviours.
 void BM_Bounds(benchmark::State& state, const std::string& name, int count, int threads) {
-  const Fixture& f = fixture();
-  if (!f.ok) {
-    state.SkipWithError("no CMU clips under the data folder");
-    return;
-  }
+  const Fixture* ready = ready_fixture(state);
+  if (ready == nullptr) return;
+  const Fixture& f = *ready;
   auto metric = make_metric(name, {});
   const auto prepared = (*metric)->prepare(f.queries.front(), f.set, nullptr);
   std::vector<double> bounds(static_cast<std::size_t>(f.set.size()));
