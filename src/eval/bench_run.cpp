@@ -243,8 +243,8 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
         auto ranker = [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); };
         // The next take untimed first, so that the query finds the caches as a run of
         // queries on this thread count leaves them, not as the other count's did (nor
-        // holding its own candidates: a warm-up on the same take made two-thread DSPM
-        // look 15% faster).
+        // holding its own candidates: a warm-up on the same query gave two-thread DSPM
+        // 1.84x in BM_RankTwoThreads, against 1.57 to 1.62x with the next one).
         if (auto warm = timed_query(q + 1, ranker, options.threads); !warm) return warm.take_error();
         auto ms = timed_query(q, ranker, options.threads);
         if (!ms) return ms.take_error();
