@@ -17,6 +17,7 @@
 
 #include "bench_data.hpp"
 #include "core/worker_pool.hpp"
+#include "eval/measure.hpp"
 #include "features/body_features.hpp"
 #include "features/resample.hpp"
 #include "io/motion_file.hpp"
@@ -201,13 +202,9 @@ void BM_RankTwoThreads(benchmark::State& state, const std::string& name, bool jv
     ratios.push_back(ms[0] / ms[1]);
     ++i;
   }
-  auto median_of = [](std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v[v.size() / 2];
-  };
-  state.counters["one_ms"] = median_of(one);
-  state.counters["two_ms"] = median_of(two);
-  state.counters["speedup"] = median_of(ratios);
+  state.counters["one_ms"] = median(one);
+  state.counters["two_ms"] = median(two);
+  state.counters["speedup"] = median(ratios);
 }
 
 // The lower bounds alone (the bulk of a subspace query) over the first `count`

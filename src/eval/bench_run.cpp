@@ -143,7 +143,9 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   report.skeleton_groups = std::max<int>(1, static_cast<int>(index.groups.size()));
   const int most_threads = *std::max_element(settings.threads.begin(), settings.threads.end());
   report.most_threads = most_threads;
-  for (const int threads : {1, most_threads}) {
+  std::vector<int> group_threads = {1};
+  if (most_threads > 1) group_threads.push_back(most_threads);
+  for (const int threads : group_threads) {
     std::vector<double> group_ms;
     for (int repeat = 0; repeat < 3; ++repeat) {
       for (const auto& take : takes) {
@@ -270,7 +272,6 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     if (progress) progress(++done, total);
   }
   if (!ceiling.empty()) {
-    
     report.ceiling_speedup = median(ceiling);
     report.ceiling_pairs = static_cast<int>(ceiling.size());
   }
