@@ -21,6 +21,7 @@ function(puppetsearch_tests module)
 endfunction()
 
 puppetsearch_tests(core ps_core)
+puppetsearch_tests(project ps_core)
 puppetsearch_tests(math ps_math)
 puppetsearch_tests(skeleton ps_skeleton)
 puppetsearch_tests(io ps_io)
@@ -51,24 +52,24 @@ if(TARGET puppet_firmware AND PkgConfig_FOUND)
   endif()
 endif()
 
-puppetsearch_tests(web ps_web ps_io nlohmann_json::nlohmann_json)
+puppetsearch_tests(server ps_server ps_io nlohmann_json::nlohmann_json)
 # The web page end to end in headless Chromium (web/e2e/page_test.mjs); skipped (77)
 # only when Chromium or playwright-core is not installed (scripts/setup.sh installs both).
-if(TARGET ps_web_tests)
-  add_executable(ps_web_make_take web/make_take.cpp)
-  target_link_libraries(ps_web_make_take PRIVATE ps_puppet ps_io puppetsearch_warnings)
+if(TARGET ps_server_tests)
+  add_executable(ps_make_take server/make_take.cpp)
+  target_link_libraries(ps_make_take PRIVATE ps_puppet ps_io puppetsearch_warnings)
   if(TARGET puppetsearch_web)
-    add_dependencies(ps_web_make_take puppetsearch_web)
+    add_dependencies(ps_make_take puppetsearch_web)
   endif()
   find_program(NODE_PROGRAM node)
   if(NODE_PROGRAM)
     add_test(NAME web_e2e COMMAND "${NODE_PROGRAM}" "${PROJECT_SOURCE_DIR}/web/e2e/page_test.mjs"
-             --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_web_make_take>"
+             --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_make_take>"
              --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-e2e")
     set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240)
     # The page with the emulated puppet attached (serve --device): web/e2e/device_test.mjs.
     add_test(NAME web_device_e2e COMMAND "${NODE_PROGRAM}" "${PROJECT_SOURCE_DIR}/web/e2e/device_test.mjs"
-             --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_web_make_take>"
+             --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_make_take>"
              --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-device-e2e")
     set_tests_properties(web_device_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
   endif()

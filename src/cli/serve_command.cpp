@@ -1,4 +1,4 @@
-// `puppetsearch serve`: the local web UI (src/web) over one index.
+// `puppetsearch serve`: the local web UI (src/server) over one index.
 #include <csignal>
 #include <cstdio>
 #include <memory>
@@ -10,7 +10,7 @@
 
 #include "cli/commands.hpp"
 #include "device/calibration.hpp"
-#include "web/server.hpp"
+#include "server/server.hpp"
 
 namespace ps::cli {
 
@@ -71,7 +71,7 @@ Run add_serve_command(CLI::App& app) {
       if (!read) return report(read.error());
       calibration = std::move(*read);
     }
-    web::ServeOptions options;
+    server::ServeOptions options;
     options.db = args->db;
     options.static_dir = args->web.empty() ? default_web_dir() : std::filesystem::path(args->web);
     options.host = args->host;
@@ -90,7 +90,7 @@ Run add_serve_command(CLI::App& app) {
     sigaddset(&signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-    auto server = web::WebServer::create(options);
+    auto server = server::WebServer::create(options);
     if (!server) return report(server.error());
     if (auto bound = (*server)->bind(); !bound) return report(bound.error());
     if (calibration) {
@@ -100,7 +100,7 @@ Run add_serve_command(CLI::App& app) {
     }
     std::printf("puppetsearch: serving %s on %s\n", args->db.c_str(), (*server)->url().c_str());
     std::fflush(stdout);
-    web::WebServer* running = server->get();
+    server::WebServer* running = server->get();
     std::thread waiter([running, signals] {
       int received = 0;
       sigwait(&signals, &received);

@@ -24,6 +24,12 @@ int exit_code(ErrorKind kind) {
   return 1;
 }
 
+Error with_context(Error error, std::string_view context, std::string_view file) {
+  if (!context.empty()) error.message = fmt::format("{}: {}", context, error.message);
+  if (error.file.empty() && !file.empty()) error.file = std::string(file);
+  return error;
+}
+
 std::string Error::describe() const {
   std::string out;
   if (!file.empty()) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 
@@ -39,6 +40,26 @@ template <typename... Args>
 Error make_error(ErrorKind kind, fmt::format_string<Args...> format, Args&&... args) {
   return Error{kind, fmt::format(format, std::forward<Args>(args)...), {}, 0, 0};
 }
+
+// An error about a file as a whole (no line known): "path: message".
+template <typename... Args>
+Error file_error(ErrorKind kind, std::string file, fmt::format_string<Args...> format,
+                 Args&&... args) {
+  return Error{kind, fmt::format(format, std::forward<Args>(args)...), std::move(file), 0, 0};
+}
+
+// An error about a place in a file: file:line:column (line and column 1-based, 0 when
+// unknown).
+template <typename... Args>
+Error located_error(ErrorKind kind, std::string file, int line, int column,
+                    fmt::format_string<Args...> format, Args&&... args) {
+  return Error{kind, fmt::format(format, std::forward<Args>(args)...), std::move(file), line,
+               column};
+}
+
+// The same error with "context: " before its message (e.g. "behaviour 12: "), and
+// its file set to `file` when it names none.
+Error with_context(Error error, std::string_view context, std::string_view file = {});
 
 template <typename... Args>
 Error input_error(std::string file, int line, int column, fmt::format_string<Args...> format,

@@ -1,2 +1,2 @@
 find_package(SQLite3 REQUIRED)
-puppetsearch_module(index ps_features ps_segment ps_retrieval SQLite::SQLite3)
+puppetsearch_module(index ps_features ps_retrieval SQLite::SQLite3)

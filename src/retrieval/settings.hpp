@@ -5,7 +5,7 @@
 // reconstruction error (eq. 1), DSPM/SM distance (eq. 2, 3) and DTW distance is in
 // metres. The paper sets alpha = 0.01 "because typically the range of D_DSPM is
 // [0, 10]", i.e. so that alpha * D_max^2 = 1 and p_DSPM spans [1/e, 1], the same span
-// as p_Jvh (rank.hpp). Measured here (bench/retrieval_bench.cpp prints it) between
+// as p_Jvh (rank.hpp). Measured here (microbench/retrieval_bench.cpp prints it) between
 // the 37 distinct 3 s windows of ten real CMU clips: D_DSPM in [0.23, 1.87] m (median
 // 1.11, 95th percentile 1.54; each window's nearest other window: median 0.50 m);
 // D_SM in [0.16, 1.87] m; D_DTW in [0.23, 1.88] m; D_MSM in [0.003, 0.72]. So the
@@ -60,7 +60,7 @@ struct RetrievalSettings {
   GplvmSettings gplvm;
   // eq. 9 for the GP-LVM distances, negative log probabilities in nats shifted to be
   // non-negative (gplvm_metrics.cpp). Their range is not [0, 2 m]-like: between
-  // distinct behaviours of the small database (bench/gplvm_bench.cpp) D runs from 148
+  // distinct behaviours of the small database (microbench/gplvm_bench.cpp) D runs from 148
   // (median 4.9e3) to 1.9e6 nats, and a behaviour's own D is about 70-180. alpha's
   // rule, alpha * D_max^2 = 1, would give 3e-13 and leave Jvh alone to rank; 1e-4
   // (p_metric falls by e at D = 100 nats, a behaviour's distance to itself) lets Jvh

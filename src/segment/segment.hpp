@@ -44,7 +44,7 @@
 // heading-invariant, is what the database stores anyway, and is ~7x faster than the
 // quaternions (D = 42 instead of 104 on CMU skeletons; the eigen-decomposition is
 // O(D^3)): 0.43 s against 2.9 s for the 699 s of staged clips in Release on one core
-// (bench/segment_bench.cpp). Both give similar densities (R = 15: 305 vs 335
+// (microbench/segment_bench.cpp). Both give similar densities (R = 15: 305 vs 335
 // behaviours; R = 50: 256 vs 298). Quaternions of every rotating non-root joint
 // (hemisphere kept continuous over time) are SegmentRepresentation::joint_quaternions.
 #pragma once

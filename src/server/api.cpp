@@ -11,9 +11,9 @@
 #include "io/motion_file.hpp"
 #include "retrieval/settings.hpp"
 #include "retrieval/weights.hpp"
-#include "web/state.hpp"
+#include "server/state.hpp"
 
-namespace ps::web {
+namespace ps::server {
 
 namespace {
 
@@ -409,4 +409,4 @@ Expected<FeatureMatrix> PoseToJoints::take_joints(const Take& take, double fps) 
   return extractor_->run(*clip);
 }
 
-}  // namespace ps::web
+}  // namespace ps::server

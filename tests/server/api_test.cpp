@@ -5,9 +5,9 @@
 
 #include "app/query.hpp"
 #include "io/bvh.hpp"
-#include "web/server_fixture.hpp"
+#include "server/server_fixture.hpp"
 
-namespace ps::web::test {
+namespace ps::server::test {
 namespace {
 
 using nlohmann::json;
@@ -186,4 +186,4 @@ TEST_F(ServerTest, LiveFramesArePostedStreamedPlayedAndQueried) {
 }
 
 }  // namespace
-}  // namespace ps::web::test
+}  // namespace ps::server::test

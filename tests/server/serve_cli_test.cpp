@@ -5,9 +5,9 @@
 #include <sys/wait.h>
 
 #include "cli/run_cli.hpp"
-#include "web/server_fixture.hpp"
+#include "server/server_fixture.hpp"
 
-namespace ps::web::test {
+namespace ps::server::test {
 namespace {
 
 struct Served {
@@ -85,4 +85,4 @@ TEST_F(ServerTest, ServeWithoutAnIndexOrPageFolderFailsClearly) {
 }
 
 }  // namespace
-}  // namespace ps::web::test
+}  // namespace ps::server::test

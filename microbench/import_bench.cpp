@@ -8,7 +8,7 @@
 #include <filesystem>
 
 #include "app/import.hpp"
-#include "bench_data.hpp"
+#include "microbench_data.hpp"
 
 namespace {
 

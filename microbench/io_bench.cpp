@@ -4,7 +4,7 @@
 
 #include <map>
 
-#include "bench_data.hpp"
+#include "microbench_data.hpp"
 #include "io/asf_amc.hpp"
 #include "io/bvh.hpp"
 

@@ -15,13 +15,13 @@
 #include "features/body_features.hpp"
 #include "index/index.hpp"
 #include "puppet/retarget.hpp"
-#include "web/live.hpp"
-#include "web/server.hpp"
+#include "server/live.hpp"
+#include "server/server.hpp"
 
 // After Eigen: <resolv.h>, which it pulls in, defines a macro `_res`.
 #include <httplib.h>
 
-namespace ps::web {
+namespace ps::server {
 
 // Puppet poses to the 14 feature joints' positions (body-centred, metres) on the
 // index's query skeleton: what the page draws.
@@ -71,4 +71,4 @@ void send_json(httplib::Response& response, const nlohmann::json& body);
 // (millimetre precision), written directly: previews are large and asked for often.
 std::string joints_json(const FeatureMatrix& positions, double fps);
 
-}  // namespace ps::web
+}  // namespace ps::server

@@ -10,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-namespace ps::web {
+namespace ps::server {
 
 // The host names the server answers to: localhost, 127.0.0.1 and [::1], plus the
 // address it is bound to when that is a specific one (not 0.0.0.0 or ::).
@@ -34,4 +34,4 @@ std::optional<std::filesystem::path> static_file_path(const std::filesystem::pat
 // A fresh random token, 32 hex digits.
 std::string make_token();
 
-}  // namespace ps::web
+}  // namespace ps::server

@@ -16,9 +16,9 @@
 
 #include "core/error.hpp"
 #include "device/device_session.hpp"
-#include "web/live.hpp"
+#include "server/live.hpp"
 
-namespace ps::web {
+namespace ps::server {
 
 struct ServeOptions {
   std::filesystem::path db;          // the index
@@ -65,4 +65,4 @@ class WebServer {
   std::unique_ptr<State> state_;
 };
 
-}  // namespace ps::web
+}  // namespace ps::server

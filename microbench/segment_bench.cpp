@@ -4,7 +4,7 @@
 // frames per second and the number of behaviours found.
 #include <benchmark/benchmark.h>
 
-#include "bench_data.hpp"
+#include "microbench_data.hpp"
 #include "io/asf_amc.hpp"
 #include "segment/segment.hpp"
 

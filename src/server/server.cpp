@@ -1,14 +1,14 @@
-#include "web/server.hpp"
+#include "server/server.hpp"
 
 #include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
 
-#include "web/security.hpp"
-#include "web/state.hpp"
+#include "server/security.hpp"
+#include "server/state.hpp"
 
-namespace ps::web {
+namespace ps::server {
 
 namespace {
 
@@ -187,4 +187,4 @@ void WebServer::stop() {
   if (state_->device) state_->device->stop();
 }
 
-}  // namespace ps::web
+}  // namespace ps::server

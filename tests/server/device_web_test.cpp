@@ -10,10 +10,10 @@
 #include "cli/run_cli.hpp"
 #include "device/calibration.hpp"
 #include "device/emulator.hpp"
-#include "web/child_process.hpp"
-#include "web/server_fixture.hpp"
+#include "server/child_process.hpp"
+#include "server/server_fixture.hpp"
 
-namespace ps::web::test {
+namespace ps::server::test {
 namespace {
 
 using nlohmann::json;
@@ -228,4 +228,4 @@ TEST_F(ServerTest, DeviceStatusWithoutAPuppetSaysSo) {
 }
 
 }  // namespace
-}  // namespace ps::web::test
+}  // namespace ps::server::test

@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-namespace ps::web::test {
+namespace ps::server::test {
 
 class ChildProcess {
  public:
@@ -104,4 +104,4 @@ class ChildProcess {
   std::thread reader_;
 };
 
-}  // namespace ps::web::test
+}  // namespace ps::server::test

@@ -15,7 +15,7 @@
 #include <map>
 #include <random>
 
-#include "bench_data.hpp"
+#include "microbench_data.hpp"
 #include "core/worker_pool.hpp"
 #include "eval/measure.hpp"
 #include "features/body_features.hpp"

@@ -1,10 +1,10 @@
-#include "web/live.hpp"
+#include "server/live.hpp"
 
 #include <algorithm>
 
 #include "puppet/retarget.hpp"
 
-namespace ps::web {
+namespace ps::server {
 
 double host_now_s() {
   using namespace std::chrono;
@@ -123,4 +123,4 @@ bool TakePlayer::playing() const {
   return playing_;
 }
 
-}  // namespace ps::web
+}  // namespace ps::server

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <span>
 
-#include "bench_data.hpp"
+#include "microbench_data.hpp"
 #include "features/body_features.hpp"
 #include "io/asf_amc.hpp"
 #include "skeleton/kinematics.hpp"

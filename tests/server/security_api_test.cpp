@@ -1,8 +1,8 @@
 // The server's defences over loopback: Host header (DNS rebinding), static folder
 // escapes, POST origin / type / token, upload size, export by id only.
-#include "web/server_fixture.hpp"
+#include "server/server_fixture.hpp"
 
-namespace ps::web::test {
+namespace ps::server::test {
 namespace {
 
 TEST_F(ServerTest, ForeignHostHeadersAreRefusedWhateverXForwardedHostSays) {
@@ -118,4 +118,4 @@ TEST_F(ServerTest, ExportOnlyByBehaviourIdOfTheIndex) {
 }
 
 }  // namespace
-}  // namespace ps::web::test
+}  // namespace ps::server::test

@@ -17,19 +17,19 @@
 #include "puppet/retarget.hpp"
 #include "puppet/take_file.hpp"
 #include "support/data.hpp"
-#include "web/server.hpp"
+#include "server/server.hpp"
 
 // After Eigen: <resolv.h>, which it pulls in, defines a macro `_res`.
 #include <httplib.h>
 
-namespace ps::web::test {
+namespace ps::server::test {
 
 inline constexpr const char* kSecret = "the secret beside the page";
 
 class ServerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = std::filesystem::temp_directory_path() / ("ps_web_" + std::to_string(::getpid()));
+    dir_ = std::filesystem::temp_directory_path() / ("ps_server_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_ / "page" / "sub");
     ImportSettings settings;
@@ -107,4 +107,4 @@ class ServerTest : public ::testing::Test {
   static inline std::thread thread_;
 };
 
-}  // namespace ps::web::test
+}  // namespace ps::server::test

@@ -12,7 +12,7 @@
 #include <map>
 
 #include "app/import.hpp"
-#include "bench_data.hpp"
+#include "microbench_data.hpp"
 #include "retrieval/rank.hpp"
 
 namespace ps {

@@ -19,7 +19,7 @@
 #include "puppet/puppet_model.hpp"
 #include "puppet/take_file.hpp"
 
-namespace ps::web {
+namespace ps::server {
 
 // Seconds on the host's steady clock, the time base of every live frame.
 double host_now_s();
@@ -85,4 +85,4 @@ class TakePlayer {
   std::thread thread_;
 };
 
-}  // namespace ps::web
+}  // namespace ps::server

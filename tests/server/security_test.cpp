@@ -6,9 +6,9 @@
 
 #include <fstream>
 
-#include "web/security.hpp"
+#include "server/security.hpp"
 
-namespace ps::web {
+namespace ps::server {
 namespace {
 
 TEST(HostHeader, OnlyTheServersOwnNamesWithOrWithoutItsPort) {
@@ -45,7 +45,7 @@ TEST(OriginHeader, SameOriginOnly) {
 class StaticPath : public ::testing::Test {
  protected:
   void SetUp() override {
-    base_ = std::filesystem::temp_directory_path() / ("ps_web_static_" + std::to_string(::getpid()));
+    base_ = std::filesystem::temp_directory_path() / ("ps_server_static_" + std::to_string(::getpid()));
     std::filesystem::remove_all(base_);
     std::filesystem::create_directories(base_ / "root" / "sub");
     std::ofstream(base_ / "root" / "index.html") << "page";
@@ -88,4 +88,4 @@ TEST(Token, RandomHexOfFixedLength) {
 }
 
 }  // namespace
-}  // namespace ps::web
+}  // namespace ps::server

@@ -1,6 +1,6 @@
 // Test tool for the browser test: fits a puppet take to frames [START, END) of a
 // human clip (take_from_human_clip) and writes it as a take file.
-// Usage: ps_web_make_take CLIP START END OUT.take.csv
+// Usage: ps_make_take CLIP START END OUT.take.csv
 #include <cstdio>
 #include <string>
 
@@ -10,7 +10,7 @@
 
 int main(int argc, char** argv) {
   if (argc != 5) {
-    std::fprintf(stderr, "usage: ps_web_make_take CLIP START END OUT.take.csv\n");
+    std::fprintf(stderr, "usage: ps_make_take CLIP START END OUT.take.csv\n");
     return 2;
   }
   auto clip = ps::read_motion(argv[1]);

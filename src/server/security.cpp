@@ -1,4 +1,4 @@
-#include "web/security.hpp"
+#include "server/security.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-namespace ps::web {
+namespace ps::server {
 
 namespace {
 
@@ -87,4 +87,4 @@ std::string make_token() {
   return token;
 }
 
-}  // namespace ps::web
+}  // namespace ps::server
