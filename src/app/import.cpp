@@ -15,6 +15,7 @@
 
 #include "core/file.hpp"
 #include "core/hash.hpp"
+#include "app/stored_skeleton.hpp"
 #include "core/text.hpp"
 #include "features/body_features.hpp"
 #include "features/resample.hpp"
@@ -49,19 +50,6 @@ std::string subject_of(const std::string& stem, const std::string& skeleton) {
   return skeleton;
 }
 
-std::string skeleton_json(const Skeleton& skeleton) {
-  nlohmann::json joints = nlohmann::json::array();
-  for (int j = 0; j < skeleton.size(); ++j) {
-    const Vec3& offset = skeleton.offset_m(j);
-    joints.push_back({{"name", skeleton.joint_name(j)},
-                      {"parent", skeleton.parent(j)},
-                      {"offset_m", {offset.x(), offset.y(), offset.z()}},
-                      {"end_site", skeleton.is_end_site(j)}});
-  }
-  // No name: identical skeletons of different files share one row of the index.
-  return nlohmann::json{{"joints", std::move(joints)}}.dump();
-}
-
 // First index frame at or after source frame `frame` (index frame k is at k / index_fps).
 int index_frame_at(int frame, double source_fps, double index_fps) {
   return static_cast<int>(std::ceil(frame * index_fps / source_fps - 1e-9));
@@ -77,7 +65,7 @@ Expected<std::vector<std::filesystem::path>> find_motion_files(
     if (std::filesystem::is_directory(input, ec)) {
       std::filesystem::recursive_directory_iterator it(
           input, std::filesystem::directory_options::skip_permission_denied, ec);
-      if (ec) return Error{ErrorKind::io, ec.message(), input.string(), 0, 0};
+      if (ec) return file_error(ErrorKind::io, input.string(), "{}", ec.message());
       for (const auto& entry : it) {
         if (entry.is_regular_file(ec) && is_motion_file(entry.path())) {
           found.insert(std::filesystem::absolute(entry.path()).lexically_normal());
@@ -85,11 +73,11 @@ Expected<std::vector<std::filesystem::path>> find_motion_files(
       }
     } else if (std::filesystem::is_regular_file(input, ec)) {
       if (!is_motion_file(input)) {
-        return Error{ErrorKind::usage, "not a .bvh or .amc file", input.string(), 0, 0};
+        return file_error(ErrorKind::usage, input.string(), "not a .bvh or .amc file");
       }
       found.insert(std::filesystem::absolute(input).lexically_normal());
     } else {
-      return Error{ErrorKind::io, "no such file or folder", input.string(), 0, 0};
+      return file_error(ErrorKind::io, input.string(), "no such file or folder");
     }
   }
   return std::vector<std::filesystem::path>(found.begin(), found.end());
@@ -116,7 +104,8 @@ Expected<std::map<std::string, std::string>> read_descriptions(const std::filesy
   return out;
 }
 
-Expected<std::string> motion_file_hash(const std::filesystem::path& file, const ReadOptions& read) {
+Expected<std::string> motion_file_hash(const std::filesystem::path& file, const ReadOptions& read,
+                                       const JointMapping* mapping) {
   auto bytes = read_file(file);
   if (!bytes) return bytes.take_error();
   std::uint64_t hash = fnv1a(*bytes);
@@ -127,23 +116,21 @@ Expected<std::string> motion_file_hash(const std::filesystem::path& file, const 
     if (!skeleton) return skeleton.take_error();
     hash = fnv1a(*skeleton, hash ^ 0x9e3779b97f4a7c15ull);
   }
+  // Another mapping makes other features: the file is imported again.
+  if (mapping != nullptr && !mapping->empty()) hash = fnv1a(joint_mapping_json(*mapping), hash);
   return hex64(hash);
 }
 
 Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
                                        const ImportSettings& settings, double feature_fps,
                                        const std::map<std::string, std::string>& descriptions) {
-  auto hash = motion_file_hash(file, settings.read);
+  auto hash = motion_file_hash(file, settings.read, settings.mapping);
   if (!hash) return hash.take_error();
   auto clip = read_motion(file, settings.read);
   if (!clip) return clip.take_error();
   auto extractor = FeatureExtractor::create(clip->skeleton, settings.mapping);
-  if (!extractor) {
-    Error error = extractor.take_error();
-    error.file = file.string();
-    return error;
-  }
-  auto segments = segment_clip(*clip, settings.segmentation);
+  if (!extractor) return with_context(extractor.take_error(), "", file.string());
+  auto segments = segment_clip(*clip, settings.segmentation, settings.mapping);
   if (!segments) return segments.take_error();
   auto resampled = resample(*clip, feature_fps);
   if (!resampled) return resampled.take_error();
@@ -161,7 +148,8 @@ Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
   if (const auto it = descriptions.find(stem); it != descriptions.end()) {
     record.clip.description = it->second;
   }
-  record.skeleton_json = skeleton_json(*clip->skeleton);
+  // The mapping goes with the skeleton, so every later path maps its joints the same way.
+  record.skeleton_json = skeleton_json(*clip->skeleton, settings.mapping);
   const int rows = static_cast<int>(features.rows());
   for (const Segment& segment : *segments) {
     int first = std::min(index_frame_at(segment.start_frame, clip->fps, feature_fps), rows - 1);

@@ -74,8 +74,10 @@ Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
                                        const ImportSettings& settings, double feature_fps,
                                        const std::map<std::string, std::string>& descriptions);
 
-// Content hash of a motion file (and, for AMC, its skeleton file).
-Expected<std::string> motion_file_hash(const std::filesystem::path& file, const ReadOptions& read);
+// Content hash of a motion file (and, for AMC, its skeleton file, and the joint
+// mapping when one is given).
+Expected<std::string> motion_file_hash(const std::filesystem::path& file, const ReadOptions& read,
+                                       const JointMapping* mapping = nullptr);
 
 // Trains and stores the GP-LVM of every behaviour of `index` that has none trained
 // with `settings` (all of them in a fresh index; none when nothing changed), in

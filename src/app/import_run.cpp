@@ -102,7 +102,7 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
     for (std::size_t i; !stop && (i = next.fetch_add(1)) < count;) {
       const auto& file = (*files)[i];
       if (const auto it = known.find(file.string()); it != known.end()) {
-        auto hash = motion_file_hash(file, settings.read);
+        auto hash = motion_file_hash(file, settings.read, settings.mapping);
         if (hash && *hash == it->second) {
           results.put(i, Skipped{});
           continue;
@@ -184,8 +184,7 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
     std::filesystem::rename(target, settings.db, ec);
     if (ec) {
       remove_quietly(target);
-      return Error{ErrorKind::io, fmt::format("cannot replace the index: {}", ec.message()),
-                   settings.db.string(), 0, 0};
+      return file_error(ErrorKind::io, settings.db.string(), "cannot replace the index: {}", ec.message());
     }
   }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

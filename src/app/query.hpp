@@ -1,21 +1,25 @@
 // The query use case: a puppet take (or a reference clip) in, the index's behaviours
 // ranked by a retrieval metric out. Wires the index (SQLite) to the in-memory
-// retrieval module.
+// retrieval module; every caller (command line, web API, eval, bench) goes through
+// load_index once and then run_query / run_take_query.
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "app/query_settings.hpp"
 #include "app/skeleton_groups.hpp"
+#include "app/stored_skeleton.hpp"
 #include "core/error.hpp"
-#include "core/worker_pool.hpp"
 #include "features/feature_joints.hpp"
 #include "index/index.hpp"
 #include "io/read_options.hpp"
 #include "puppet/take_file.hpp"
+#include "retrieval/group_rank.hpp"
 #include "retrieval/metric.hpp"
 #include "retrieval/model.hpp"
 #include "retrieval/rank.hpp"
@@ -24,54 +28,38 @@
 
 namespace ps {
 
-// The shortest query that is worth ranking.
-constexpr double kMinQuerySeconds = 0.25;
-
-// The defaults are the most accurate combination in `puppetsearch eval` with the
-// simulated puppeteer (docs/benchmarks.md): DTW with Jvh, limbs weighted by how much
-// each moved.
-struct QuerySettings {
-  std::string method = "dtw";
-  bool jvh = true;
-  int top = 10;
-  // "" or "all": every limb weighs 1; "auto": by how much each moved; else a
-  // comma-separated list of limbs (retrieval/weights.hpp).
-  std::string limbs = "auto";
-  // For retargeting onto the skeleton groups and for ranking: every core of the
-  // machine by default (results do not depend on it).
-  int threads = WorkerPool::default_threads();
-  // Puppet takes: retarget onto the query skeleton only and rank every behaviour against
-  // that (as before skeleton groups), instead of onto each skeleton group's.
-  bool one_skeleton = false;
-  RetrievalSettings retrieval;
-};
-
-// Everything a query needs from the index, loaded once (a session can run many
-// queries against it).
+// Everything a query needs from the index, loaded and built once (a session runs many
+// queries against it); immutable afterwards, so queries may share it.
 struct LoadedIndex {
   // Parallel to the set's models; each skeleton group's behaviours are contiguous, in
   // the order of `groups` (one group: id order).
   std::vector<BehaviorEntry> behaviors;
   std::unique_ptr<ModelSet> set;
-  std::shared_ptr<const Skeleton> query_skeleton;  // the first group's: --one-skeleton's
   std::vector<SkeletonGroup> groups;  // at least one; the query skeleton's first
+  std::vector<GroupRange> ranges;     // each group's behaviours, parallel to `groups`
+  // The first group's skeleton ready for takes: `--one-skeleton`'s and the web page's
+  // live view. Null when its joints cannot be mapped (`query_skeleton_error` says why).
+  std::shared_ptr<const QuerySkeleton> query_skeleton;
+  std::optional<Error> query_skeleton_error;
+  // Every stored skeleton's joint mapping by its joints-only JSON (skeleton_json
+  // without a mapping), so an example clip of an imported rig maps as it did.
+  std::map<std::string, JointMapping> stored_mappings;
   double feature_fps = 30.0;
+
+  // The query skeleton, or the error that explains why there is none.
+  Expected<std::shared_ptr<const QuerySkeleton>> take_skeleton() const;
 };
 Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings);
 
-// A skeleton stored as JSON in the index.
-Expected<std::shared_ptr<const Skeleton>> skeleton_from_json(const std::string& json);
-
-// Query features (frames x 42 at `fps`) from a take file retargeted onto `skeleton`,
-// or from a motion clip, optionally frames [start, end) of it.
-Expected<FeatureMatrix> take_features(const std::filesystem::path& take,
-                                      std::shared_ptr<const Skeleton> skeleton, double fps,
-                                      const JointMapping* mapping = nullptr);
-// The same from a take in memory (at least kMinQuerySeconds long).
-Expected<FeatureMatrix> take_features(const Take& take, std::shared_ptr<const Skeleton> skeleton,
-                                      double fps, const JointMapping* mapping = nullptr);
-Expected<FeatureMatrix> example_features(const std::filesystem::path& clip,
-                                         std::optional<std::pair<int, int>> range, double fps,
+// Query features (frames x 42 at the index's rate) of a take retargeted onto the
+// query skeleton (at least kMinQuerySeconds long).
+Expected<FeatureMatrix> take_features(const LoadedIndex& index, const Take& take);
+Expected<FeatureMatrix> take_features(const LoadedIndex& index, const std::filesystem::path& take);
+// The same from a motion clip, optionally source frames [start, end) of it (an end of
+// INT_MAX: to the last frame). `mapping` null: the mapping stored for the clip's
+// skeleton, if the index holds that skeleton, else joints by name.
+Expected<FeatureMatrix> example_features(const LoadedIndex& index, const std::filesystem::path& clip,
+                                         std::optional<std::pair<int, int>> range,
                                          const ReadOptions& read = {},
                                          const JointMapping* mapping = nullptr);
 
@@ -81,6 +69,7 @@ struct QueryHit {
   Match match;
 };
 
+// Features (an example clip's) against every behaviour.
 Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const FeatureMatrix& query,
                                           const QuerySettings& settings);
 
@@ -88,25 +77,13 @@ Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const Featur
 // LoadedIndex::groups order), or onto the query skeleton only with `one_skeleton`;
 // the groups shared between `threads` threads.
 Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, const Take& take,
-                                                  bool one_skeleton,
-                                                  const JointMapping* mapping = nullptr,
-                                                  int threads = 1);
+                                                  bool one_skeleton, int threads = 1);
 
-// Each behaviour ranked against its own group's model (against the only model when
-// there is one), merged best first; options.begin/end are ignored. `auto_limbs`: each
-// model's automatic limb weights (weights.hpp) replace options.weights.
-Expected<std::vector<Match>> rank_take(const LoadedIndex& index,
-                                       const std::vector<RetrievalModel>& models,
-                                       const Metric& metric, const RankOptions& options,
-                                       bool auto_limbs);
-
-// A puppet take against the index: take_models, then rank_take with `settings`.
+// A puppet take against the index: take_models, then rank_groups with `settings`.
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const Take& take,
-                                               const QuerySettings& settings,
-                                               const JointMapping* mapping = nullptr);
+                                               const QuerySettings& settings);
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index,
                                                const std::filesystem::path& take,
-                                               const QuerySettings& settings,
-                                               const JointMapping* mapping = nullptr);
+                                               const QuerySettings& settings);
 
 }  // namespace ps

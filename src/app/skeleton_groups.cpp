@@ -3,22 +3,17 @@
 
 #include <algorithm>
 
-#include "app/query.hpp"
 #include "features/body_features.hpp"
 #include "puppet/retarget.hpp"
 
 namespace ps {
 
-Expected<Eigen::VectorXf> tpose_features(std::shared_ptr<const Skeleton> skeleton) {
-  auto retargeter = Retargeter::create(skeleton);
-  if (!retargeter) return retargeter.take_error();
+Eigen::VectorXf tpose_features(const QuerySkeleton& skeleton) {
   const PuppetPose tpose;  // every angle 0, torso upright
-  auto clip = retargeter->clip(std::span<const PuppetPose>(&tpose, 1), 30.0);
-  if (!clip) return clip.take_error();
-  auto extractor = FeatureExtractor::create(std::move(skeleton));
-  if (!extractor) return extractor.take_error();
-  const FeatureMatrix features = extractor->run(*clip);
-  return Eigen::VectorXf(features.row(0).transpose());
+  auto features = skeleton.pose_features(std::span<const PuppetPose>(&tpose, 1), 30.0);
+  // One pose of a skeleton whose retargeter was built cannot fail.
+  if (!features) return Eigen::VectorXf::Zero(kFeatureDims);
+  return Eigen::VectorXf(features->row(0).transpose());
 }
 
 double proportion_difference_m(const Eigen::VectorXf& a, const Eigen::VectorXf& b) {
@@ -42,9 +37,12 @@ Expected<SkeletonGrouping> group_skeletons(const std::vector<SkeletonEntry>& ske
   SkeletonGrouping out;
   std::vector<std::optional<Eigen::VectorXf>> leaders;  // T-pose features of each group's first
   for (const SkeletonEntry* entry : order) {
-    auto skeleton = skeleton_from_json(entry->definition);
-    if (!skeleton) return skeleton.take_error();
-    auto features = tpose_features(*skeleton);
+    auto stored = skeleton_from_json(entry->definition);
+    if (!stored) return stored.take_error();
+    const auto skeleton = stored->skeleton;
+    auto query = QuerySkeleton::create(std::move(*stored));
+    std::optional<Eigen::VectorXf> features;
+    if (query) features = tpose_features(**query);
     int group = -1;
     if (out.groups.empty()) {
       group = -1;
@@ -59,8 +57,16 @@ Expected<SkeletonGrouping> group_skeletons(const std::vector<SkeletonEntry>& ske
     }
     if (group < 0) {
       group = static_cast<int>(out.groups.size());
-      out.groups.push_back(SkeletonGroup{*skeleton, entry->name, {}, 0, 0});
-      leaders.push_back(features ? std::optional<Eigen::VectorXf>(std::move(*features)) : std::nullopt);
+      SkeletonGroup led;
+      led.skeleton = skeleton;
+      led.name = entry->name;
+      if (query) {
+        led.query = std::move(*query);
+      } else {
+        led.unmapped = query.take_error();
+      }
+      out.groups.push_back(std::move(led));
+      leaders.push_back(std::move(features));
     }
     out.groups[static_cast<std::size_t>(group)].members.push_back(entry->id);
     out.group_of[entry->id] = group;

@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "app/stored_skeleton.hpp"
 #include "core/error.hpp"
 #include "index/index.hpp"
 #include "skeleton/skeleton.hpp"
@@ -30,14 +31,17 @@ constexpr double kSkeletonGroupTolerance_m = 0.04;
 
 struct SkeletonGroup {
   std::shared_ptr<const Skeleton> skeleton;  // takes are retargeted onto it
+  // Its retargeter and feature extractor with its stored joint mapping, built once;
+  // null when its feature joints cannot be found (then `unmapped` says why).
+  std::shared_ptr<const QuerySkeleton> query;
+  std::optional<Error> unmapped;
   std::string name;                          // its name
   std::vector<std::int64_t> members;         // skeleton ids (SkeletonEntry::id), it first
   int begin = 0, end = 0;  // its behaviours, [begin, end) of LoadedIndex::behaviors
 };
 
-// The 42 T-pose features (frames x 42 row of body_features.hpp) of `skeleton`; an error
-// when its feature joints cannot be found by name.
-Expected<Eigen::VectorXf> tpose_features(std::shared_ptr<const Skeleton> skeleton);
+// The 42 T-pose features (frames x 42 row of body_features.hpp) of a skeleton.
+Eigen::VectorXf tpose_features(const QuerySkeleton& skeleton);
 
 // The largest distance between corresponding joints of two T-pose feature vectors, m.
 double proportion_difference_m(const Eigen::VectorXf& a, const Eigen::VectorXf& b);

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.hpp"
+#include "app/query_json.hpp"
 #include "index/index.hpp"
 
 namespace ps::cli {
@@ -33,25 +34,18 @@ Run add_behaviors_command(CLI::App& app) {
     if (!behaviors) return report(behaviors.error());
     if (args->json) {
       nlohmann::json out = nlohmann::json::array();
-      for (const auto& b : *behaviors) {
-        out.push_back({{"id", b.id},
-                       {"clip", b.clip},
-                       {"start_frame", b.start_frame},
-                       {"end_frame", b.end_frame},
-                       {"fps", b.fps},
-                       {"duration_s", b.duration_s()},
-                       {"description", b.description}});
-      }
+      for (const auto& b : *behaviors) out.push_back(behavior_json(b));
       std::printf("%s\n", out.dump(2).c_str());
       return 0;
     }
-    std::printf("%6s  %-28s %9s %9s %7s  %s\n", "id", "clip", "start_s", "end_s", "len_s",
-                "description");
+    std::printf("%6s  %-28s %13s %9s %9s %7s  %s\n", "id", "clip", "frames", "start_s", "end_s",
+                "len_s", "description");
     for (const auto& b : *behaviors) {
       const std::string name = std::filesystem::path(b.clip).filename().string();
-      std::printf("%6lld  %-28s %9.2f %9.2f %7.2f  %s\n", static_cast<long long>(b.id),
-                  name.c_str(), b.start_frame / b.fps, b.end_frame / b.fps, b.duration_s(),
-                  b.description.c_str());
+      const std::string frames = fmt::format("{}-{}", b.start_frame, b.end_frame);
+      std::printf("%6lld  %-28s %13s %9.2f %9.2f %7.2f  %s\n", static_cast<long long>(b.id),
+                  name.c_str(), frames.c_str(), b.start_frame / b.fps, b.end_frame / b.fps,
+                  b.duration_s(), b.description.c_str());
     }
     return 0;
   };

@@ -84,7 +84,7 @@ Run add_bench_command(CLI::App& app) {
       scratch = std::filesystem::temp_directory_path() / fmt::format("puppetsearch-bench-{}", ::getpid());
       std::error_code ec;
       std::filesystem::create_directories(scratch, ec);
-      if (ec) return report(Error{ErrorKind::io, "cannot create a scratch folder: " + ec.message(), scratch.string(), 0, 0});
+      if (ec) return report(file_error(ErrorKind::io, scratch.string(), "{}", "cannot create a scratch folder: " + ec.message()));
       auto made = make_takes(*loaded, scratch, 5, args->settings.seed, args->input.read_options());
       if (!made) {
         std::filesystem::remove_all(scratch, ec);

@@ -115,7 +115,7 @@ Run add_eval_command(CLI::App& app) {
       const std::filesystem::path out = args->out;
       std::error_code ec;
       std::filesystem::create_directories(out, ec);
-      if (ec) return report(Error{ErrorKind::io, "cannot create the folder: " + ec.message(), out.string(), 0, 0});
+      if (ec) return report(file_error(ErrorKind::io, out.string(), "{}", "cannot create the folder: " + ec.message()));
       for (const auto& [name, text] : {std::pair{"eval.md", markdown}, std::pair{"eval.svg", eval_svg(*result)},
                                        std::pair{"eval.json", json}}) {
         if (auto written = write_file_atomic(out / name, text); !written) return report(written.error());

@@ -4,11 +4,8 @@
 #include <cstdio>
 #include <memory>
 
-#include <unistd.h>
-
-#include <nlohmann/json.hpp>
-
 #include "app/query.hpp"
+#include "app/query_json.hpp"
 #include "cli/commands.hpp"
 #include "cli/device_live.hpp"
 #include "retrieval/settings.hpp"
@@ -24,6 +21,7 @@ struct QueryArgs {
   std::string range;
   bool json = false;
   QuerySettings settings;
+  std::string limbs = "auto";  // --limbs, parsed into settings.limbs
   InputOptions input;
   RecordSettings live;  // --device: record one performance and query it
   std::string save;     // --save: keep that performance as a take file
@@ -55,30 +53,36 @@ Run add_query_command(CLI::App& app) {
   std::string methods;
   for (const auto name : metric_names()) methods += (methods.empty() ? "" : ", ") + std::string(name);
   command->add_option("--method", s.method, "retrieval metric: " + methods)->capture_default_str();
-  command->add_flag("--jvh,!--no-jvh", s.jvh,
-                    "combine the metric with the joint velocity histogram (eq. 9-11; default on)");
-  command->add_option("--top", s.top, "how many matches to show")->capture_default_str()
-      ->check(CLI::Range(1, 100000));
-  command->add_option("--limbs", s.limbs,
+  command->add_flag_callback("--no-jvh", [&s] { s.jvh = false; },
+                             "rank by the metric alone, without the joint velocity histogram "
+                             "(by default the two are combined, eq. 9-11)");
+  // Ranges are checked by QuerySettings::validate, as for the web API.
+  command->add_option("--top", s.top, fmt::format("how many matches to show (1 to {})", kMaxTop))
+      ->capture_default_str();
+  command->add_option("--limbs", args->limbs,
                       "weight limbs: auto (by how much each moved; the default), all (equally), or a "
                       "list such as left_arm,right_arm (others count 10%)")->capture_default_str();
   command->add_flag("--exact", s.retrieval.exact, "DSPM over every frame instead of K samples");
   command->add_option("--samples", s.retrieval.samples, "DSPM: frames K drawn from each side")
-      ->capture_default_str()->check(CLI::Range(1, 100000));
-  command->add_option("--dims", s.retrieval.subspace_dims, "PCA subspace dimensions (at most 10)")
-      ->capture_default_str()->check(CLI::Range(1, 10));
-  command->add_option("--seed", s.retrieval.seed, "seed of the DSPM frame draws")->capture_default_str();
+      ->capture_default_str();
+  command->add_option("--dims", s.retrieval.subspace_dims,
+                      fmt::format("PCA subspace dimensions M' (at most {}, what the index stores)",
+                                  kPcaComponentsStored))
+      ->capture_default_str();
+  command->add_option("--seed", s.retrieval.seed,
+                      fmt::format("seed of DSPM's K-frame draws (default {:#x}, fixed so that the same "
+                                  "query gives the same ranking)",
+                                  s.retrieval.seed));
   command->add_option("-j,--threads", s.threads,
                       "threads for retargeting onto the skeleton groups and for ranking (default: this "
-                      "machine's cores, at most 8; results do not depend on it)")->capture_default_str()
-      ->check(CLI::Range(1, 256));
+                      "machine's cores, at most 8; results do not depend on it)")->capture_default_str();
   command->add_flag("--one-skeleton", s.one_skeleton,
                     "with --take or --device: retarget the take onto the index's query skeleton only, "
                     "instead of onto each group of like-proportioned skeletons (each behaviour then "
                     "compared with the take on its own group's skeleton)");
   command->add_flag("--json", args->json,
-                    "print a JSON array, best first, of {id, score, clip, start_frame, end_frame, "
-                    "fps, description, rank, distance}");
+                    "print a JSON array, best first, of {rank, id, score, distance, clip, start_frame, "
+                    "end_frame, fps, duration_s, description}");
   add_input_options(*command, args->input);
 
   return [args] {
@@ -97,7 +101,10 @@ Run add_query_command(CLI::App& app) {
       return report(make_error(ErrorKind::usage,
                                "--one-skeleton goes with --take or --device (an example clip keeps its own skeleton)"));
     }
-    if (auto valid = args->settings.retrieval.validate(); !valid) return report(valid.error());
+    auto limbs = LimbChoice::parse(args->limbs);
+    if (!limbs) return report(limbs.error());
+    args->settings.limbs = std::move(*limbs);
+    if (auto valid = args->settings.validate(); !valid) return report(valid.error());
     JointMapping mapping;
     auto mapped = args->input.load_mapping(mapping);
     if (!mapped) return report(mapped.error());
@@ -107,27 +114,24 @@ Run add_query_command(CLI::App& app) {
     auto loaded = load_index(*index, args->settings.retrieval);
     if (!loaded) return report(loaded.error());
 
-    Expected<std::vector<QueryHit>> hits = Error{};
-    std::filesystem::path recorded;  // --device without --save: a temporary take, removed after
+    Expected<std::vector<QueryHit>> hits = make_error(ErrorKind::internal, "no query ran");
     if (live) {
       auto performance = record_performance(args->live);
       if (!performance) return report(performance.error());
-      recorded = args->save.empty() ? std::filesystem::temp_directory_path() /
-                                          fmt::format("puppetsearch-query-{}.take.csv", ::getpid())
-                                    : std::filesystem::path(args->save);
-      if (auto written = write_take(*performance, recorded); !written) return report(written.error());
-      hits = run_take_query(*loaded, recorded, args->settings);
-      if (args->save.empty()) std::filesystem::remove(recorded);
+      if (!args->save.empty()) {
+        if (auto written = write_take(*performance, args->save); !written) return report(written.error());
+      }
+      hits = run_take_query(*loaded, *performance, args->settings);  // from memory
     } else if (!args->take.empty()) {
       hits = run_take_query(*loaded, resolve_input(args->take), args->settings);
     } else {
       std::optional<std::pair<int, int>> range;
       if (!args->range.empty()) {
-        auto parsed = parse_frame_range(args->range, INT_MAX);
+        auto parsed = parse_frame_range(args->range, INT_MAX);  // checked against the clip's frames
         if (!parsed) return report(parsed.error());
         range = *parsed;
       }
-      auto features = example_features(resolve_input(args->example), range, loaded->feature_fps,
+      auto features = example_features(*loaded, resolve_input(args->example), range,
                                        args->input.read_options(), mapping_ptr);
       if (!features) return report(features.error());
       hits = run_query(*loaded, *features, args->settings);
@@ -135,29 +139,18 @@ Run add_query_command(CLI::App& app) {
     if (!hits) return report(hits.error());
 
     if (args->json) {
-      nlohmann::json out = nlohmann::json::array();
-      for (const auto& hit : *hits) {
-        const auto& b = hit.behavior;
-        out.push_back({{"rank", hit.rank},
-                       {"id", b.id},
-                       {"score", hit.match.score},
-                       {"distance", hit.match.distance},
-                       {"clip", b.clip},
-                       {"start_frame", b.start_frame},
-                       {"end_frame", b.end_frame},
-                       {"fps", b.fps},
-                       {"description", b.description}});
-      }
-      std::printf("%s\n", out.dump(2).c_str());
+      std::printf("%s\n", hits_json(*hits).dump(2).c_str());
       return 0;
     }
-    std::printf("%4s  %9s  %-26s %8s %8s  %s\n", "rank", "score", "clip", "start_s", "end_s",
-                "description");
+    std::printf("%4s  %6s  %9s  %-24s %13s %8s %8s  %s\n", "rank", "id", "score", "clip", "frames",
+                "start_s", "end_s", "description");
     for (const auto& hit : *hits) {
       const auto& b = hit.behavior;
-      std::printf("%4d  %9.4f  %-26s %8.2f %8.2f  %s\n", hit.rank, hit.match.score,
-                  std::filesystem::path(b.clip).filename().string().c_str(), b.start_frame / b.fps,
-                  b.end_frame / b.fps, b.description.c_str());
+      const std::string frames = fmt::format("{}-{}", b.start_frame, b.end_frame);
+      std::printf("%4d  %6lld  %9.4f  %-24s %13s %8.2f %8.2f  %s\n", hit.rank,
+                  static_cast<long long>(b.id), hit.match.score,
+                  std::filesystem::path(b.clip).filename().string().c_str(), frames.c_str(),
+                  b.start_frame / b.fps, b.end_frame / b.fps, b.description.c_str());
     }
     return 0;
   };

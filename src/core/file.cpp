@@ -14,15 +14,14 @@ Expected<std::string> read_file(const std::filesystem::path& path, std::uintmax_
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) {
-    return Error{ErrorKind::io, "no such file", path.string(), 0, 0};
+    return file_error(ErrorKind::io, path.string(), "no such file");
   }
   if (std::filesystem::is_directory(status)) {
-    return Error{ErrorKind::io, "is a folder, not a file", path.string(), 0, 0};
+    return file_error(ErrorKind::io, path.string(), "is a folder, not a file");
   }
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (file == nullptr) {
-    return Error{ErrorKind::io, fmt::format("cannot open: {}", std::strerror(errno)),
-                 path.string(), 0, 0};
+    return file_error(ErrorKind::io, path.string(), "cannot open: {}", std::strerror(errno));
   }
   std::string contents;
   char buffer[1 << 16];
@@ -31,8 +30,7 @@ Expected<std::string> read_file(const std::filesystem::path& path, std::uintmax_
     if (got > 0) {
       if (contents.size() + got > max_bytes) {
         std::fclose(file);
-        return Error{ErrorKind::io, fmt::format("larger than the limit of {} bytes", max_bytes),
-                     path.string(), 0, 0};
+        return file_error(ErrorKind::io, path.string(), "larger than the limit of {} bytes", max_bytes);
       }
       contents.append(buffer, got);
     }
@@ -41,7 +39,7 @@ Expected<std::string> read_file(const std::filesystem::path& path, std::uintmax_
   const bool failed = std::ferror(file) != 0;
   std::fclose(file);
   if (failed) {
-    return Error{ErrorKind::io, "read failed", path.string(), 0, 0};
+    return file_error(ErrorKind::io, path.string(), "read failed");
   }
   return contents;
 }
@@ -51,8 +49,7 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view con
   temp += fmt::format(".tmp-{}", ::getpid());
   std::FILE* file = std::fopen(temp.c_str(), "wb");
   if (file == nullptr) {
-    return Error{ErrorKind::io, fmt::format("cannot create: {}", std::strerror(errno)),
-                 path.string(), 0, 0};
+    return file_error(ErrorKind::io, path.string(), "cannot create: {}", std::strerror(errno));
   }
   const bool wrote = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
   const bool flushed = std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
@@ -60,15 +57,13 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view con
   const bool closed = std::fclose(file) == 0;
   if (!wrote || !flushed || !closed) {
     std::remove(temp.c_str());
-    return Error{ErrorKind::io, fmt::format("write failed: {}", std::strerror(saved_errno)),
-                 path.string(), 0, 0};
+    return file_error(ErrorKind::io, path.string(), "write failed: {}", std::strerror(saved_errno));
   }
   std::error_code ec;
   std::filesystem::rename(temp, path, ec);
   if (ec) {
     std::remove(temp.c_str());
-    return Error{ErrorKind::io, fmt::format("cannot rename into place: {}", ec.message()),
-                 path.string(), 0, 0};
+    return file_error(ErrorKind::io, path.string(), "cannot rename into place: {}", ec.message());
   }
   return ok();
 }

@@ -128,7 +128,7 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   std::vector<double> take_ms, model_ms;
   for (const auto& take : takes) {
     auto start = Clock::now();
-    auto features = take_features(take, index.query_skeleton, index.feature_fps);
+    auto features = take_features(index, take);
     if (!features) return features.take_error();
     take_ms.push_back(ms_since(start));
     start = Clock::now();
@@ -153,7 +153,7 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
         WorkerPool::shared().expect(threads);
         auto read = read_take(take);
         if (!read) return read.take_error();
-        auto models = take_models(index, *read, false, nullptr, threads);
+        auto models = take_models(index, *read, false, threads);
         if (!models) return models.take_error();
         group_ms.push_back(ms_since(start));
       }
@@ -169,9 +169,8 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
   };
   auto timed_query = [&](int q, const auto& ranker, int threads) -> Expected<QueryTime> {
     const auto start = Clock::now();
-    WorkerPool::shared().expect(threads);  // as run_take_query does (app/query.cpp)
-    auto features = take_features(takes[static_cast<std::size_t>(q) % takes.size()], index.query_skeleton,
-                                  index.feature_fps);
+    WorkerPool::shared().expect(threads);  // as rank_groups does (retrieval/group_rank.hpp)
+    auto features = take_features(index, takes[static_cast<std::size_t>(q) % takes.size()]);
     if (!features) return features.take_error();
     const RetrievalModel model = make_model(std::move(*features));
     const auto ranking_start = Clock::now();

@@ -114,13 +114,19 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
       continue;
     }
     const std::uint64_t seed = behaviour_seed(settings.seed, static_cast<int>(entry.id));
-    auto performance = perform(*part, settings.puppeteer, seed);
+    // The clip's joints are found as its import found them (the stored mapping).
+    const JointMapping* mapping = settings.mapping;
+    if (mapping == nullptr) {
+      const auto stored = index.stored_mappings.find(skeleton_json(*part->skeleton));
+      if (stored != index.stored_mappings.end()) mapping = &stored->second;
+    }
+    auto performance = perform(*part, settings.puppeteer, seed, mapping);
     if (!performance) {
       skip(performance.error());
       continue;
     }
     const auto started = std::chrono::steady_clock::now();
-    auto models = take_models(index, performance->take, settings.one_skeleton, settings.mapping);
+    auto models = take_models(index, performance->take, settings.one_skeleton);
     if (!models) {
       skip(models.error());
       continue;
@@ -139,11 +145,12 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
       options.jvh = configs[c].jvh;
       options.top_n = 10;
       const auto timed = std::chrono::steady_clock::now();
-      auto top = rank_take(index, *models, *metrics[c], options, configs[c].auto_limbs);
+      const LimbChoice limbs = configs[c].auto_limbs ? LimbChoice::automatic() : LimbChoice::all();
+      auto top = rank_groups(*index.set, index.ranges, *models, *metrics[c], options, limbs);
       times[c].push_back(ms_since(timed));
       if (!top) return top.take_error();
       options.top_n = 0;
-      auto all = rank_take(index, *models, *metrics[c], options, configs[c].auto_limbs);
+      auto all = rank_groups(*index.set, index.ranges, *models, *metrics[c], options, limbs);
       if (!all) return all.take_error();
       int position = static_cast<int>(all->size());
       for (std::size_t r = 0; r < all->size(); ++r) {

@@ -38,6 +38,7 @@ struct EvalSettings {
   PuppeteerSettings puppeteer;
   RetrievalSettings retrieval;      // as load_index used
   ReadOptions read;                 // for reading the targets' motion files
+  // For fitting the targets' clips; null: each skeleton's mapping stored in the index.
   const JointMapping* mapping = nullptr;
   // Retarget each take onto the query skeleton only, not onto each skeleton group's
   // (QuerySettings::one_skeleton).

@@ -103,9 +103,10 @@ Status PuppeteerSettings::validate() const {
   return ok();
 }
 
-Expected<Performance> perform(const Clip& target, const PuppeteerSettings& settings, std::uint64_t seed) {
+Expected<Performance> perform(const Clip& target, const PuppeteerSettings& settings, std::uint64_t seed,
+                              const JointMapping* mapping) {
   if (auto valid = settings.validate(); !valid) return valid.take_error();
-  auto fitted = take_from_human_clip(target);
+  auto fitted = take_from_human_clip(target, mapping);
   if (!fitted) return fitted.take_error();
   Take base = std::move(*fitted);
   SeededRandom random(seed);

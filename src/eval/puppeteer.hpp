@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "features/feature_joints.hpp"
 #include "puppet/take_file.hpp"
 #include "skeleton/clip.hpp"
 
@@ -82,6 +83,7 @@ std::string_view puppet_limb_name(int limb);
 // Performs `target` (a behaviour's human motion, at least 2 frames). Errors only for a
 // clip that cannot be fitted.
 Expected<Performance> perform(const Clip& target, const PuppeteerSettings& settings,
-                              std::uint64_t seed);
+                              std::uint64_t seed,
+                              const JointMapping* mapping = nullptr);
 
 }  // namespace ps

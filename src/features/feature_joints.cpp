@@ -96,38 +96,41 @@ bool is_left(FeatureJoint joint) {
 std::string_view feature_joint_name(FeatureJoint joint) { return kNames[static_cast<int>(joint)]; }
 std::string_view feature_joint_name(int index) { return kNames[index]; }
 
-Expected<JointMapping> read_joint_mapping(const std::filesystem::path& path) {
-  auto text = read_file(path, 1 << 20);
-  if (!text) return text.take_error();
+Expected<JointMapping> parse_joint_mapping(std::string_view text, const std::string& source) {
   nlohmann::json json;
   try {
-    json = nlohmann::json::parse(*text);
+    json = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    return Error{ErrorKind::bad_input, fmt::format("not valid JSON: {}", e.what()), path.string(),
-                 0, 0};
+    return file_error(ErrorKind::bad_input, source, "not valid JSON: {}", e.what());
   }
   if (!json.is_object()) {
-    return Error{ErrorKind::bad_input,
-                 "a joint mapping must be a JSON object such as {\"left_hand\": \"LeftWrist\"}",
-                 path.string(), 0, 0};
+    return file_error(ErrorKind::bad_input, source,
+                      "a joint mapping must be a JSON object such as {{\"left_hand\": \"LeftWrist\"}}");
   }
   JointMapping mapping;
   for (const auto& [key, value] : json.items()) {
     const bool known = key == "root" || std::find(kNames.begin(), kNames.end(), key) != kNames.end();
     if (!known) {
-      return Error{ErrorKind::bad_input,
-                   fmt::format("unknown feature joint '{}' (known: root, {})", key,
-                               fmt::join(kNames, ", ")),
-                   path.string(), 0, 0};
+      return file_error(ErrorKind::bad_input, source, "unknown feature joint '{}' (known: root, {})",
+                        key, fmt::join(kNames, ", "));
     }
     if (!value.is_string()) {
-      return Error{ErrorKind::bad_input,
-                   fmt::format("the value for '{}' must be a joint name (a string)", key),
-                   path.string(), 0, 0};
+      return file_error(ErrorKind::bad_input, source,
+                        "the value for '{}' must be a joint name (a string)", key);
     }
     mapping[key] = value.get<std::string>();
   }
   return mapping;
+}
+
+std::string joint_mapping_json(const JointMapping& mapping) {
+  return nlohmann::json(mapping).dump();
+}
+
+Expected<JointMapping> read_joint_mapping(const std::filesystem::path& path) {
+  auto text = read_file(path, 1 << 20);
+  if (!text) return text.take_error();
+  return parse_joint_mapping(*text, path.string());
 }
 
 Expected<FeatureJointMap> map_feature_joints(const Skeleton& skeleton, const JointMapping* mapping) {

@@ -41,6 +41,10 @@ using JointMapping = std::map<std::string, std::string>;
 
 // Reads a JSON object such as {"left_hand": "LeftWrist", "root": "Pelvis"}.
 Expected<JointMapping> read_joint_mapping(const std::filesystem::path& path);
+// The same from text; errors name `source`.
+Expected<JointMapping> parse_joint_mapping(std::string_view text, const std::string& source);
+// The mapping as that JSON object (keys sorted), as the index stores it.
+std::string joint_mapping_json(const JointMapping& mapping);
 
 // Skeleton joint indices for the body frame's origin and the 14 feature joints.
 struct FeatureJointMap {

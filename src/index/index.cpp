@@ -98,7 +98,7 @@ Status configure(const sql::Database& db, bool writable) {
 Expected<Index> create_index(const std::filesystem::path& path, double feature_fps) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
-    return Error{ErrorKind::io, "already exists", path.string(), 0, 0};
+    return file_error(ErrorKind::io, path.string(), "already exists");
   }
   // Built under a temporary name and renamed into place, so that a crash never
   // leaves an empty file that is not yet an index.
@@ -127,7 +127,7 @@ Expected<Index> create_index(const std::filesystem::path& path, double feature_f
   if (!created) return discard(created.error());
   if (auto closed = db->close(); !closed) return discard(closed.error());
   std::filesystem::rename(building, path, ec);
-  if (ec) return discard(Error{ErrorKind::io, fmt::format("cannot create: {}", ec.message()), {}, 0, 0});
+  if (ec) return discard(file_error(ErrorKind::io, std::string(), "cannot create: {}", ec.message()));
   return Index::open(path, true);
 }
 
@@ -135,8 +135,7 @@ Expected<Index> Index::open(const std::filesystem::path& path, bool writable) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     if (!writable) {
-      return Error{ErrorKind::io, "no such index (create it with `puppetsearch import`)",
-                   path.string(), 0, 0};
+      return file_error(ErrorKind::io, path.string(), "no such index (create it with `puppetsearch import`)");
     }
     return create_index(path, 30.0);
   }
@@ -153,18 +152,14 @@ Expected<Index> Index::open(const std::filesystem::path& path, bool writable) {
   const auto found_version = *row ? version->column_int(0) : 0;
   version = sql::Statement{};
   if (found_version > kIndexSchemaVersion) {
-    return Error{ErrorKind::unsupported,
-                 fmt::format("index schema version {} is newer than this program's {}; "
+    return file_error(ErrorKind::unsupported, path.string(), "index schema version {} is newer than this program's {}; "
                              "use a newer puppetsearch or rebuild with `import --rebuild`",
-                             found_version, kIndexSchemaVersion),
-                 path.string(), 0, 0};
+                             found_version, kIndexSchemaVersion);
   }
   auto has_meta = db->prepare("SELECT value FROM meta WHERE key = 'feature_fps'");
   if (found_version < 1 || !has_meta) {
-    return Error{ErrorKind::bad_input,
-                 "not a puppetsearch index (no schema version); pass another --db file or "
-                 "rebuild it with `import --rebuild`",
-                 path.string(), 0, 0};
+    return file_error(ErrorKind::bad_input, path.string(), "not a puppetsearch index (no schema version); pass another --db file or "
+                 "rebuild it with `import --rebuild`");
   }
   if (auto status = configure(*db, writable); !status) return status.take_error();
   if (writable && found_version < kIndexSchemaVersion) {
@@ -326,8 +321,7 @@ Expected<BehaviorData> Index::behavior_data(std::int64_t behavior_id) const {
   const bool sane = frames >= 0 && dims > 0 && dims <= 4096 && pca_dims == dims &&
                     components >= 0 && components <= dims;
   if (!sane) {
-    return Error{ErrorKind::bad_input, fmt::format("behaviour {} has corrupt shapes", behavior_id),
-                 path().string(), 0, 0};
+    return file_error(ErrorKind::bad_input, path().string(), "behaviour {} has corrupt shapes", behavior_id);
   }
   data.features.resize(frames, dims);
   data.pca.mean.resize(dims);
@@ -340,9 +334,7 @@ Expected<BehaviorData> Index::behavior_data(std::int64_t behavior_id) const {
                       copy_floats(query->column_blob(9), data.pca.variances.data(), components) &&
                       copy_floats(query->column_blob(10), data.velocity_histogram.data(), dims);
   if (!copied) {
-    return Error{ErrorKind::bad_input,
-                 fmt::format("behaviour {} has blobs of the wrong size", behavior_id),
-                 path().string(), 0, 0};
+    return file_error(ErrorKind::bad_input, path().string(), "behaviour {} has blobs of the wrong size", behavior_id);
   }
   return data;
 }

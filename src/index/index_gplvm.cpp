@@ -55,8 +55,7 @@ Expected<std::unordered_map<std::int64_t, GplvmParams>> Index::gplvm_models(
     const auto points = query->column_int(1);
     const auto q = query->column_int(2);
     auto corrupt = [&](std::string_view why) {
-      return Error{ErrorKind::bad_input, fmt::format("GP-LVM model of behaviour {} {}", id, why),
-                   path().string(), 0, 0};
+      return file_error(ErrorKind::bad_input, path().string(), "GP-LVM model of behaviour {} {}", id, why);
     };
     if (points < 2 || points > 100000 || q < 1 || q > 10) return corrupt("has corrupt shapes");
     GplvmParams params;

@@ -28,7 +28,7 @@ Error Database::error(std::string_view what) const {
   std::string text = fmt::format("{}: {}", what, message);
   if ((code & 0xFF) == SQLITE_NOTADB) text = fmt::format("{}: not an index (not an SQLite database)", what);
   if ((code & 0xFF) == SQLITE_FULL) text = fmt::format("{}: the disk is full", what);
-  return Error{kind_of(code), std::move(text), path_.string(), 0, 0};
+  return file_error(kind_of(code), path_.string(), "{}", std::move(text));
 }
 
 Expected<Database> Database::open(const std::filesystem::path& path, Mode mode) {

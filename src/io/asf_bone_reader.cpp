@@ -192,8 +192,7 @@ Status read_bone(Lines& in, int begin_line, RawBone& out) {
           return s.error_at(token, "unknown dof {} (expected rx ry rz tx ty tz)", ps::quoted(token));
         }
         if (*dof == AsfDof::l) {
-          return Error{ErrorKind::unsupported, "the 'l' (bone length) dof is not supported",
-                       in.file, s.line_number(), s.column_of(token)};
+          return located_error(ErrorKind::unsupported, in.file, s.line_number(), s.column_of(token), "the 'l' (bone length) dof is not supported");
         }
         if (seen[static_cast<int>(*dof)]) return s.error_at(token, "dof {} given twice", ps::quoted(token));
         seen[static_cast<int>(*dof)] = true;

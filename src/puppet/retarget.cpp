@@ -46,10 +46,8 @@ Expected<std::vector<PuppetPose>> resample_take(const Take& take, double fps) {
   // The small slack keeps a take sampled exactly at fps from losing its last frame.
   const double count = std::floor(span * fps * (1.0 + 1e-12) + 1e-9) + 1.0;
   if (!(count <= kMaxRetargetFrames)) {
-    return Error{ErrorKind::bad_input,
-                 fmt::format("take lasts {} s: {} frames at {} fps is more than the {} allowed", span,
-                             count, fps, kMaxRetargetFrames),
-                 take.source, 0, 0};
+    return file_error(ErrorKind::bad_input, take.source, "take lasts {} s: {} frames at {} fps is more than the {} allowed", span,
+                             count, fps, kMaxRetargetFrames);
   }
   const int frames = static_cast<int>(count);
   std::vector<PuppetPose> poses;

@@ -129,10 +129,8 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
   }
   if (auto status = human.validate(); !status) return status.take_error();
   if (human.frames < 2 || !std::isfinite(human.fps) || human.fps <= 0.0) {
-    return Error{ErrorKind::bad_input,
-                 fmt::format("a take needs at least 2 frames at a positive frame rate ({} frames at {} fps)",
-                             human.frames, human.fps),
-                 human.source, 0, 0};
+    return file_error(ErrorKind::bad_input, human.source, "a take needs at least 2 frames at a positive frame rate ({} frames at {} fps)",
+                             human.frames, human.fps);
   }
   const int joints = skeleton_->size();
   std::vector<Vec3> positions(joints);

@@ -80,10 +80,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Runs `work` on `threads` threads (this one included) and waits for all.
 void run_on_threads(int threads, const std::function<void()>& work) { WorkerPool::shared().run(threads, work); }
 
-bool better(const Match& a, const Match& b) {
-  if (a.score != b.score) return a.score > b.score;
-  return a.index < b.index;
-}
+bool better(const Match& a, const Match& b) { return ranks_before(a, b); }
 
 // One query's ranking of behaviours [begin, end), in two phases: bound() computes
 // every behaviour's lower bound (and Jvh similarity), hence the best score it could
@@ -309,6 +306,11 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   Ranking ranking(*prepared, set, options, metric.alpha(), options.jvh ? &jvh : nullptr, begin, end, top);
   ranking.bound();
   return ranking.evaluate_all();
+}
+
+bool ranks_before(const Match& a, const Match& b) {
+  if (a.score != b.score) return a.score > b.score;
+  return a.index < b.index;
 }
 
 }  // namespace ps

@@ -50,6 +50,9 @@ struct Match {
   double probability() const;  // exp(score) with jvh
 };
 
+// The ranking's order: higher score first, ties by the lower index.
+bool ranks_before(const Match& a, const Match& b);
+
 // Best first. Usage errors for a malformed query, weights or options.
 Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& set,
                                   const Metric& metric, const RankOptions& options = {});

@@ -92,4 +92,32 @@ Eigen::VectorXf auto_limb_weights(const Eigen::VectorXf& velocity_histogram, flo
   return weights;
 }
 
+Expected<LimbChoice> LimbChoice::parse(std::string_view text) {
+  if (text == "auto") return automatic();
+  if (text.empty() || text == "all") return all();
+  auto limbs = parse_limbs(text);
+  if (!limbs) return limbs.take_error();
+  return LimbChoice{Mode::listed, std::move(*limbs)};
+}
+
+std::string LimbChoice::text() const {
+  switch (mode) {
+    case Mode::automatic: return "auto";
+    case Mode::all: return "all";
+    case Mode::listed: break;
+  }
+  std::string out;
+  for (const Limb limb : limbs) out += (out.empty() ? "" : ",") + std::string(limb_name(limb));
+  return out;
+}
+
+Eigen::VectorXf LimbChoice::weights(const Eigen::VectorXf& query_histogram) const {
+  switch (mode) {
+    case Mode::automatic: return auto_limb_weights(query_histogram);
+    case Mode::all: return {};
+    case Mode::listed: break;
+  }
+  return limb_weights(limbs);
+}
+
 }  // namespace ps

@@ -4,6 +4,7 @@
 // (metric.hpp says how each uses them).
 #pragma once
 
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -34,5 +35,23 @@ Eigen::VectorXf limb_weights(const std::vector<Limb>& limbs, float floor = 0.1f)
 // still count a little.
 // A query that does not move at all gets all ones.
 Eigen::VectorXf auto_limb_weights(const Eigen::VectorXf& velocity_histogram, float floor = 0.1f);
+
+// How a query weighs the limbs: `--limbs auto|all|LIST`, parsed once.
+struct LimbChoice {
+  enum class Mode { automatic, all, listed } mode = Mode::automatic;
+  std::vector<Limb> limbs;  // listed: these weigh 1, the others the floor
+
+  static LimbChoice automatic() { return {}; }
+  static LimbChoice all() { return {Mode::all, {}}; }
+  // "auto", "all" (or ""), or a list such as "left_arm,right_arm"; usage error naming
+  // an unknown or repeated limb.
+  static Expected<LimbChoice> parse(std::string_view text);
+  // The text parse() reads back: "auto", "all" or the list.
+  std::string text() const;
+  // The 42 weights for a query whose velocity histogram is `query_histogram`: empty
+  // (every limb 1) for all, auto_limb_weights for automatic, limb_weights for a list.
+  Eigen::VectorXf weights(const Eigen::VectorXf& query_histogram) const;
+  friend bool operator==(const LimbChoice&, const LimbChoice&) = default;
+};
 
 }  // namespace ps

@@ -118,11 +118,14 @@ Expected<std::vector<Segment>> segment_features(const Eigen::Ref<const SegmentIn
                                                 const PpcaWindows& windows,
                                                 std::vector<PpcaSample>* trace = nullptr);
 
-// The matrix a clip is segmented on under this representation.
-Expected<SegmentInput> segment_input(const Clip& clip, SegmentRepresentation representation);
+// The matrix a clip is segmented on under this representation; body features find
+// their joints with `mapping` (null: by name), as the import does.
+Expected<SegmentInput> segment_input(const Clip& clip, SegmentRepresentation representation,
+                                     const JointMapping* mapping = nullptr);
 
 // Behaviours of a clip: segments tiling [0, clip.frames), windows converted with the
 // clip's frame rate.
-Expected<std::vector<Segment>> segment_clip(const Clip& clip, const SegmentSettings& settings = {});
+Expected<std::vector<Segment>> segment_clip(const Clip& clip, const SegmentSettings& settings = {},
+                                            const JointMapping* mapping = nullptr);
 
 }  // namespace ps

@@ -113,17 +113,19 @@ Status PpcaWindows::validate() const {
   return check_common(variance_kept, peak_threshold, min_variance);
 }
 
-Expected<SegmentInput> segment_input(const Clip& clip, SegmentRepresentation representation) {
+Expected<SegmentInput> segment_input(const Clip& clip, SegmentRepresentation representation,
+                                     const JointMapping* mapping) {
   if (auto valid = clip.validate(); !valid) return valid.take_error();
   if (representation == SegmentRepresentation::joint_quaternions) return quaternion_input(clip);
-  auto extractor = FeatureExtractor::create(clip.skeleton);
+  auto extractor = FeatureExtractor::create(clip.skeleton, mapping);
   if (!extractor) return extractor.take_error();
   return extractor->run(clip);
 }
 
-Expected<std::vector<Segment>> segment_clip(const Clip& clip, const SegmentSettings& settings) {
+Expected<std::vector<Segment>> segment_clip(const Clip& clip, const SegmentSettings& settings,
+                                            const JointMapping* mapping) {
   if (auto valid = settings.validate(); !valid) return valid.take_error();
-  auto input = segment_input(clip, settings.representation);
+  auto input = segment_input(clip, settings.representation, mapping);
   if (!input) return input.take_error();
   auto segments = segment_features(*input, PpcaWindows::from(settings, clip.fps));
   if (!segments) {

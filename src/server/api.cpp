@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "app/query_json.hpp"
+#include "app/query_settings.hpp"
 #include "io/bvh.hpp"
 #include "io/motion_file.hpp"
 #include "retrieval/settings.hpp"
@@ -40,26 +42,6 @@ json bones() {
   return out;
 }
 
-json behavior_json(const BehaviorEntry& b) {
-  return {{"id", b.id},          {"clip", b.clip},         {"start_frame", b.start_frame},
-          {"end_frame", b.end_frame}, {"fps", b.fps},      {"description", b.description},
-          {"duration_s", b.duration_s()}};
-}
-
-// The same objects as `puppetsearch query --json`.
-json hits_json(const std::vector<QueryHit>& hits) {
-  json out = json::array();
-  for (const auto& hit : hits) {
-    const auto& b = hit.behavior;
-    out.push_back({{"rank", hit.rank},       {"id", b.id},
-                   {"score", hit.match.score}, {"distance", hit.match.distance},
-                   {"clip", b.clip},         {"start_frame", b.start_frame},
-                   {"end_frame", b.end_frame}, {"fps", b.fps},
-                   {"description", b.description}});
-  }
-  return out;
-}
-
 Expected<json> parse_body(const httplib::Request& req) {
   try {
     json body = json::parse(req.body);
@@ -70,26 +52,6 @@ Expected<json> parse_body(const httplib::Request& req) {
   }
 }
 
-// method, jvh, limbs, top and one_skeleton of a request body, with query --json's defaults.
-Expected<QuerySettings> query_settings(const json& body) {
-  QuerySettings settings;
-  try {
-    settings.method = body.value("method", settings.method);
-    settings.jvh = body.value("jvh", settings.jvh);
-    settings.limbs = body.value("limbs", settings.limbs);
-    settings.top = body.value("top", settings.top);
-    settings.one_skeleton = body.value("one_skeleton", settings.one_skeleton);
-  } catch (const json::exception& e) {
-    return make_error(ErrorKind::usage, "bad query option: {}", e.what());
-  }
-  const auto names = metric_names();
-  if (std::find(names.begin(), names.end(), settings.method) == names.end()) {
-    return make_error(ErrorKind::usage, "unknown method '{}'", settings.method);
-  }
-  if (settings.top < 1 || settings.top > 100) return make_error(ErrorKind::usage, "top must be 1..100");
-  return settings;
-}
-
 Expected<Take> body_take(const json& body) {
   if (!body.contains("take") || !body["take"].is_string()) {
     return make_error(ErrorKind::usage, "the body needs \"take\": the text of a take file");
@@ -97,14 +59,10 @@ Expected<Take> body_take(const json& body) {
   return parse_take(body["take"].get<std::string>(), body.value("name", std::string("upload.take.csv")));
 }
 
+// Retargeted onto each skeleton group's skeleton (s.poser's is only for drawing);
+// settings validated against the index as every query's are (app/query_settings.hpp).
 Expected<std::vector<QueryHit>> query_take(WebServer::State& s, const Take& take,
                                            const QuerySettings& settings) {
-  const double length_s = take.times_s.back() - take.times_s.front();
-  if (length_s < kMinQuerySeconds) {
-    return make_error(ErrorKind::usage, "the performance lasts {:.3f} s; a query needs at least {} s",
-                      length_s, kMinQuerySeconds);
-  }
-  // Retargeted onto each skeleton group's skeleton (s.poser's is only for drawing).
   std::lock_guard lock(s.query_mutex);
   return run_take_query(s.loaded, take, settings);
 }
@@ -189,12 +147,13 @@ void register_api(WebServer::State& state) {
   WebServer::State& s = state;
 
   http.Get("/api/info", [&s](const httplib::Request&, httplib::Response& res) {
-    json methods = json::array();
-    for (const auto name : metric_names()) methods.push_back(std::string(name));
+    // Only what this index can answer, and the defaults every query starts from.
+    json methods = answerable_methods(s.loaded);
     json limbs = json::array();
     for (int l = 0; l < kLimbCount; ++l) limbs.push_back(std::string(limb_name(static_cast<Limb>(l))));
     send_json(res, {{"behaviors", s.loaded.behaviors.size()}, {"feature_fps", s.loaded.feature_fps},
-                    {"methods", methods}, {"limbs", limbs}, {"joints", joint_names()},
+                    {"methods", methods}, {"defaults", query_settings_json(QuerySettings{})},
+                    {"limbs", limbs}, {"joints", joint_names()},
                     {"bones", bones()}, {"max_upload_bytes", s.options.max_upload_bytes},
                     {"live_rate_hz", s.options.live_rate_hz}, {"now_s", host_now_s()}});
   });
@@ -251,7 +210,7 @@ void register_api(WebServer::State& state) {
 
   http.Post("/api/query", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
     const auto started = std::chrono::steady_clock::now();
-    auto settings = query_settings(body);
+    auto settings = query_settings_from_json(body);
     if (!settings) return send_error(res, settings.error());
     auto take = body_take(body);
     if (!take) return send_error(res, take.error());
@@ -304,7 +263,7 @@ void register_api(WebServer::State& state) {
   // The live frames from from_s to to_s (host seconds; default: the last `seconds`).
   http.Post("/api/live/query", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
     const auto started = std::chrono::steady_clock::now();
-    auto settings = query_settings(body);
+    auto settings = query_settings_from_json(body);
     if (!settings) return send_error(res, settings.error());
     double from_s = 0, to_s = 0;
     try {
@@ -379,34 +338,25 @@ std::string joints_json(const FeatureMatrix& positions, double fps) {
   return out;
 }
 
-Expected<PoseToJoints> PoseToJoints::create(std::shared_ptr<const Skeleton> skeleton) {
+Expected<PoseToJoints> PoseToJoints::create(std::shared_ptr<const QuerySkeleton> skeleton) {
   if (!skeleton) return make_error(ErrorKind::usage, "the index has no human skeleton to show the puppet on");
-  auto retargeter = Retargeter::create(skeleton);
-  if (!retargeter) return retargeter.take_error();
-  auto extractor = FeatureExtractor::create(skeleton);
-  if (!extractor) return extractor.take_error();
   PoseToJoints out;
-  out.retargeter_ = std::make_shared<Retargeter>(std::move(*retargeter));
-  out.extractor_ = std::make_shared<FeatureExtractor>(std::move(*extractor));
+  out.skeleton_ = std::move(skeleton);
   return out;
 }
 
 std::array<float, kFeatureDims> PoseToJoints::joints(const PuppetPose& pose) const {
   std::array<float, kFeatureDims> out{};
-  auto clip = retargeter_->clip(std::span<const PuppetPose>(&pose, 1), 30.0);
-  if (!clip) return out;
-  FeatureMatrix row(1, kFeatureDims);
-  extractor_->run(*clip, 0, row);
-  std::copy(row.data(), row.data() + kFeatureDims, out.begin());
+  auto row = skeleton_->pose_features(std::span<const PuppetPose>(&pose, 1), 30.0);
+  if (!row) return out;
+  std::copy(row->data(), row->data() + kFeatureDims, out.begin());
   return out;
 }
 
 Expected<FeatureMatrix> PoseToJoints::take_joints(const Take& take, double fps) const {
   auto poses = resample_take(take, fps);
   if (!poses) return poses.take_error();
-  auto clip = retargeter_->clip(*poses, fps);
-  if (!clip) return clip.take_error();
-  return extractor_->run(*clip);
+  return skeleton_->pose_features(*poses, fps);
 }
 
 }  // namespace ps::server

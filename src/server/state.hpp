@@ -24,16 +24,15 @@
 namespace ps::server {
 
 // Puppet poses to the 14 feature joints' positions (body-centred, metres) on the
-// index's query skeleton: what the page draws.
+// index's query skeleton (the query state load_index built): what the page draws.
 class PoseToJoints {
  public:
-  static Expected<PoseToJoints> create(std::shared_ptr<const Skeleton> skeleton);
+  static Expected<PoseToJoints> create(std::shared_ptr<const QuerySkeleton> skeleton);
   std::array<float, kFeatureDims> joints(const PuppetPose& pose) const;
   Expected<FeatureMatrix> take_joints(const Take& take, double fps) const;
 
  private:
-  std::shared_ptr<Retargeter> retargeter_;
-  std::shared_ptr<FeatureExtractor> extractor_;
+  std::shared_ptr<const QuerySkeleton> skeleton_;
 };
 
 struct WebServer::State {

@@ -113,7 +113,7 @@ TEST_F(GplvmQueryTest, EveryBehaviourQueriedByExampleRanksItselfFirst) {
   int checked = 0;
   for (std::size_t i = 0; i < index.behaviors.size(); i += 2) {
     const auto& b = index.behaviors[i];
-    const auto features = example_features(b.clip, std::pair{b.start_frame, b.end_frame}, index.feature_fps);
+    const auto features = example_features(index, b.clip, std::pair{b.start_frame, b.end_frame});
     ASSERT_TRUE(features) << features.error().describe();
     for (const char* method : {"sm-gplvm", "dspm-gplvm"}) {
       for (const bool jvh : {false, true}) {
@@ -121,7 +121,7 @@ TEST_F(GplvmQueryTest, EveryBehaviourQueriedByExampleRanksItselfFirst) {
         settings.method = method;
         settings.jvh = jvh;
         settings.top = 3;
-        settings.limbs = "all";  // the unweighted metric ranks its own behaviour first
+        settings.limbs = LimbChoice::all();  // the unweighted metric ranks its own behaviour first
         const auto hits = run_query(index, *features, settings);
         ASSERT_TRUE(hits) << hits.error().describe();
         ASSERT_FALSE(hits->empty());
@@ -148,7 +148,7 @@ TEST_F(GplvmQueryTest, IndexWithoutModelsSaysReimportWithGplvm) {
   const LoadedIndex index = load(old_db);  // still readable
   EXPECT_EQ(index.set->missing_gplvm(), index.set->size());
   const auto& b = index.behaviors.front();
-  const auto features = example_features(b.clip, std::pair{b.start_frame, b.end_frame}, index.feature_fps);
+  const auto features = example_features(index, b.clip, std::pair{b.start_frame, b.end_frame});
   ASSERT_TRUE(features);
   QuerySettings pca;
   const auto found = run_query(index, *features, pca);

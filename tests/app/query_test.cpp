@@ -51,13 +51,13 @@ TEST_F(QueryTest, EveryBehaviourQueriedByExampleRanksItselfFirst) {
   int checked = 0;
   for (std::size_t i = 0; i < index.behaviors.size(); i += 3) {
     const auto& b = index.behaviors[i];
-    const auto features = example_features(b.clip, std::pair{b.start_frame, b.end_frame}, index.feature_fps);
+    const auto features = example_features(index, b.clip, std::pair{b.start_frame, b.end_frame});
     ASSERT_TRUE(features) << features.error().describe();
     for (const auto method : metric_names()) {
       if (method.find("gplvm") != std::string_view::npos) continue;
       for (const bool jvh : {false, true}) {
         QuerySettings settings;
-        settings.limbs = "all";
+        settings.limbs = LimbChoice::all();
         settings.method = std::string(method);
         settings.jvh = jvh;
         settings.top = 3;
@@ -83,12 +83,12 @@ TEST_F(QueryTest, ATakeMadeFromABehaviourFindsItUnderDspm) {
     ASSERT_TRUE(take) << take.error().describe();
     const auto path = dir_ / ("b" + std::to_string(b.id) + ".take.csv");
     ASSERT_TRUE(write_take(*take, path));
-    const auto features = take_features(path, index.query_skeleton, index.feature_fps);
+    const auto features = take_features(index, path);
     ASSERT_TRUE(features) << features.error().describe();
     QuerySettings settings;
     settings.method = "dspm-pca";
     settings.jvh = true;
-    settings.limbs = "all";
+    settings.limbs = LimbChoice::all();
     settings.top = 3;
     const auto hits = run_query(index, *features, settings);
     ASSERT_TRUE(hits);

@@ -27,9 +27,9 @@ namespace {
 Eigen::VectorXf tpose_of(const std::string& file) {
   auto clip = read_motion(test::cmu(file));
   EXPECT_TRUE(clip) << clip.error().describe();
-  auto features = tpose_features(clip->skeleton);
-  EXPECT_TRUE(features) << features.error().describe();
-  return *features;
+  auto query = QuerySkeleton::create(StoredSkeleton{clip->skeleton, {}});
+  EXPECT_TRUE(query) << query.error().describe();
+  return tpose_features(**query);
 }
 
 TEST(SkeletonProportions, CmuSubjectsAreNearerEachOtherThanTheBvhConversions) {
@@ -107,7 +107,7 @@ bool is_bvh(const BehaviorEntry& b) { return std::filesystem::path(b.clip).exten
 TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
   const LoadedIndex index = load("both.db");
   ASSERT_GE(index.groups.size(), 2u);
-  EXPECT_EQ(index.groups.front().skeleton, index.query_skeleton);
+  EXPECT_EQ(index.groups.front().query, index.query_skeleton);
   int covered = 0;
   for (const auto& group : index.groups) {
     EXPECT_EQ(group.begin, covered);
@@ -172,11 +172,11 @@ TEST_F(SkeletonGroupsTest, GroupModelsOnSeveralThreadsAreThoseOfOne) {
   const auto& b = index.behaviors.back();
   auto take = test::take_of(b);
   ASSERT_TRUE(take) << take.error().describe();
-  const auto one = take_models(index, *take, false, nullptr, 1);
+  const auto one = take_models(index, *take, false, 1);
   ASSERT_TRUE(one) << one.error().describe();
   ASSERT_EQ(one->size(), index.groups.size());
   for (const int threads : {2, 3}) {
-    const auto many = take_models(index, *take, false, nullptr, threads);
+    const auto many = take_models(index, *take, false, threads);
     ASSERT_TRUE(many) << many.error().describe();
     ASSERT_EQ(many->size(), one->size());
     for (std::size_t g = 0; g < one->size(); ++g) {
@@ -192,8 +192,8 @@ TEST_F(SkeletonGroupsTest, GroupModelsOnSeveralThreadsAreThoseOfOne) {
       brief.times_s.begin(), brief.times_s.end(), [&](double t) { return t - brief.times_s.front() < 0.1; }));
   brief.times_s.resize(keep);
   brief.poses.resize(keep);
-  const auto short_one = take_models(index, brief, false, nullptr, 1);
-  const auto short_many = take_models(index, brief, false, nullptr, 2);
+  const auto short_one = take_models(index, brief, false, 1);
+  const auto short_many = take_models(index, brief, false, 2);
   ASSERT_FALSE(short_one);
   ASSERT_FALSE(short_many);
   EXPECT_EQ(short_many.error().describe(), short_one.error().describe());
@@ -219,7 +219,7 @@ TEST_F(SkeletonGroupsTest, ATakeMadeExactlyFromABvhBehaviourFindsItOnItsOwnSkele
     QuerySettings settings;
     settings.method = "dspm-pca";
     settings.jvh = true;
-    settings.limbs = "all";
+    settings.limbs = LimbChoice::all();
     settings.top = 100000;
     for (const bool one : {false, true}) {
       settings.one_skeleton = one;
@@ -260,7 +260,7 @@ TEST_F(SkeletonGroupsTest, QueryCommandTakesOneSkeleton) {
   for (const bool one : {false, true}) {
     QuerySettings settings;
     settings.method = "dspm-pca";
-    settings.limbs = "all";
+    settings.limbs = LimbChoice::all();
     settings.top = 5;
     settings.one_skeleton = one;
     const auto expected = run_take_query(index, path, settings);
@@ -290,7 +290,7 @@ TEST_F(SkeletonGroupsTest, AOneSkeletonIndexRanksAsWithoutGroups) {
     settings.top = 20;
     const auto grouped = run_take_query(index, *take, settings);
     ASSERT_TRUE(grouped) << grouped.error().describe();
-    auto features = take_features(*take, index.query_skeleton, index.feature_fps);
+    auto features = take_features(index, *take);
     ASSERT_TRUE(features);
     const auto plain = run_query(index, *features, settings);
     ASSERT_TRUE(plain);

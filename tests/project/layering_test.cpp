@@ -1,6 +1,7 @@
 // The module layering of the README's layout: each src/ module may include, and link,
 // only modules of a lower tier. Checked on the real tree, and on a small tree made
 // here that breaks each rule once, so the check is known to fail when it should.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -129,10 +130,11 @@ TEST(Layering, AnUpwardIncludeAndAStaleLinkAreFound) {
   const auto violations = layering_violations(root);
   fs::remove_all(root);
   ASSERT_EQ(violations.size(), 2u);
-  EXPECT_NE(violations[0].find("src/core/error.hpp:2: core (tier 0) includes index (tier 5)"),
-            std::string::npos)
-      << violations[0];
-  EXPECT_NE(violations[1].find("links ps_segment, which none of its files includes"),
-            std::string::npos)
+  const auto found = [&](const std::string& text) {
+    return std::any_of(violations.begin(), violations.end(),
+                       [&](const std::string& v) { return v.find(text) != std::string::npos; });
+  };
+  EXPECT_TRUE(found("src/core/error.hpp:2: core (tier 0) includes index (tier 5)")) << violations[0];
+  EXPECT_TRUE(found("src/index/CMakeLists.txt: links ps_segment, which none of its files includes"))
       << violations[1];
 }

@@ -38,12 +38,23 @@ const clock = await (async () => {
 })();
 const serverNow = () => performance.now() / 1000 + clock;
 
-info.methods.forEach((m) => $('method').add(new Option(m, m, m === 'dspm-pca', m === 'dspm-pca')));
-const limbBoxes = info.limbs.map((name) => {
+// The server's defaults (the same as the command line's) and only the methods this
+// index can answer.
+const defaults = info.defaults;
+info.methods.forEach((m) => $('method').add(new Option(m, m, m === defaults.method, m === defaults.method)));
+$('jvh').checked = defaults.jvh;
+const limbBox = (name, text) => {
   const label = document.createElement('label'); const box = document.createElement('input');
-  box.type = 'checkbox'; box.value = name; label.append(box, ' ' + name.replace('_', ' '));
+  box.type = 'checkbox'; box.value = name; label.append(box, ' ' + text);
   $('limbs').append(label); return box;
-});
+};
+// "auto" weighs each limb by how much it moved; ticking limbs instead makes those count.
+const autoLimbs = limbBox('auto', 'auto (by how much each moved)');
+autoLimbs.id = 'limbs-auto';
+autoLimbs.checked = defaults.limbs === 'auto';
+const limbBoxes = info.limbs.map((name) => limbBox(name, name.replace('_', ' ')));
+autoLimbs.addEventListener('change', () => { if (autoLimbs.checked) limbBoxes.forEach((b) => { b.checked = false; }); });
+limbBoxes.forEach((b) => b.addEventListener('change', () => { if (b.checked) autoLimbs.checked = false; }));
 const stage = new Stage($('view'), info.bones);
 const status = (text) => { $('status').textContent = text; };
 status(`${info.behaviors} behaviours`);
@@ -147,8 +158,9 @@ let recording = null;  // {from_s, timer}
 let lastQuery = null;  // re-run when the metric, Jvh or limbs change
 
 function settings() {
-  const limbs = limbBoxes.filter((b) => b.checked).map((b) => b.value).join(',');
-  return { method: $('method').value, jvh: $('jvh').checked, limbs, top: 10 };
+  const ticked = limbBoxes.filter((b) => b.checked).map((b) => b.value).join(',');
+  const limbs = autoLimbs.checked ? 'auto' : (ticked || 'all');
+  return { method: $('method').value, jvh: $('jvh').checked, limbs, top: defaults.top };
 }
 
 async function runQuery(query, endedAt) {
@@ -202,7 +214,7 @@ function autoRecord(frame) {
   }
 }
 
-for (const el of [$('method'), $('jvh'), ...limbBoxes]) {
+for (const el of [$('method'), $('jvh'), autoLimbs, ...limbBoxes]) {
   el.addEventListener('change', () => { if (lastQuery && !recording) runQuery({ ...lastQuery, partial: false }); });
 }
 

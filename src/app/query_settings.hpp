@@ -1,0 +1,57 @@
+// A query's settings, their defaults and their one validation, shared by the command
+// line, the web API and eval: what a user may ask for and what the index can answer.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.hpp"
+#include "core/worker_pool.hpp"
+#include "retrieval/settings.hpp"
+#include "retrieval/weights.hpp"
+
+namespace ps {
+
+struct LoadedIndex;
+
+// The shortest query that is worth ranking.
+constexpr double kMinQuerySeconds = 0.25;
+// The most matches one query returns.
+constexpr int kMaxTop = 100000;
+
+// The defaults are the most accurate combination in `puppetsearch eval` with the
+// simulated puppeteer (docs/benchmarks.md): DTW with Jvh, limbs weighted by how much
+// each moved.
+struct QuerySettings {
+  std::string method = "dtw";  // a metric_names() name
+  bool jvh = true;             // combine with the joint velocity histogram (eq. 9-11)
+  int top = 10;                // matches returned, 1..kMaxTop
+  LimbChoice limbs = LimbChoice::automatic();
+  // For retargeting onto the skeleton groups and for ranking: every core of the
+  // machine by default (results do not depend on it).
+  int threads = WorkerPool::default_threads();
+  // Puppet takes: retarget onto the query skeleton only and rank every behaviour against
+  // that (as before skeleton groups), instead of onto each skeleton group's.
+  bool one_skeleton = false;
+  RetrievalSettings retrieval;
+
+  // Usage error naming the first bad field: an unknown method, top or threads out of
+  // range, more subspace dimensions than the index stores, bad retrieval settings.
+  Status validate() const;
+  // validate(), then whether `index` can answer the method (GP-LVM needs models).
+  Status validate_for(const LoadedIndex& index) const;
+};
+
+// The methods `index` can answer, in metric_names() order.
+std::vector<std::string> answerable_methods(const LoadedIndex& index);
+
+// Settings from a JSON object's "method", "jvh", "limbs", "top" and "one_skeleton"
+// (each optional, defaults as above), validated. Usage error naming a field of the
+// wrong type.
+Expected<QuerySettings> query_settings_from_json(const nlohmann::json& body);
+// Those five fields of `settings`: what the web page starts with.
+nlohmann::json query_settings_json(const QuerySettings& settings);
+
+}  // namespace ps
