@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 
 #include "cli/commands.hpp"
@@ -75,7 +76,19 @@ Expected<std::pair<int, int>> parse_frame_range(const std::string& text, int fra
   if (!start || !end) {
     return make_error(ErrorKind::usage, "--range must be START:END with integers, got '{}'", text);
   }
-  if (*start < 0 || *end > frames || *start >= *end) {
+  // A caller that does not know the clip's length passes INT_MAX: no frame count is
+  // printed then, only what is wrong.
+  const bool known_length = frames != std::numeric_limits<int>::max();
+  if (*start < 0) {
+    return make_error(ErrorKind::usage, "--range {}: START must be 0 or more (frames are 0-based)",
+                      text);
+  }
+  if (*start >= *end) {
+    return make_error(ErrorKind::usage,
+                      "--range {}: START must be before END (START:END in frames, END exclusive)",
+                      text);
+  }
+  if (known_length && *end > frames) {
     return make_error(ErrorKind::usage,
                       "--range {} is outside the clip's frames 0:{} (END is exclusive)", text,
                       frames);

@@ -214,6 +214,9 @@ Expected<std::filesystem::path> find_asf_for(const std::filesystem::path& amc_pa
 }
 
 Expected<Clip> read_asf_amc(const std::filesystem::path& amc_path, const ReadOptions& options) {
+  // The AMC first: a missing AMC is "no such file", not a missing skeleton.
+  auto text = read_file(amc_path);
+  if (!text) return text.take_error();
   std::filesystem::path asf_path;
   if (options.asf_path) {
     asf_path = *options.asf_path;
@@ -224,8 +227,6 @@ Expected<Clip> read_asf_amc(const std::filesystem::path& amc_path, const ReadOpt
   }
   auto skeleton = read_asf(asf_path);
   if (!skeleton) return skeleton.take_error();
-  auto text = read_file(amc_path);
-  if (!text) return text.take_error();
   auto motion = parse_amc(*text, amc_path.string(), *skeleton);
   if (!motion) return motion.take_error();
   return build_clip(*skeleton, *motion);
