@@ -41,6 +41,7 @@ int report(const Error& error);
 
 Run add_info_command(CLI::App& app);
 Run add_convert_command(CLI::App& app);
+Run add_export_command(CLI::App& app);
 Run add_import_command(CLI::App& app);
 Run add_behaviors_command(CLI::App& app);
 Run add_stats_command(CLI::App& app);

@@ -128,6 +128,7 @@ int main(int argc, char** argv) {
   add(&ps::cli::add_behaviors_command);
   add(&ps::cli::add_stats_command);
   add(&ps::cli::add_query_command);
+  add(&ps::cli::add_export_command);
   add(&ps::cli::add_eval_command);
   add(&ps::cli::add_bench_command);
   add(&ps::cli::add_serve_command);

@@ -1,0 +1,58 @@
+// `puppetsearch export --db FILE ID... -o DIR`: behaviours of the index as BVH files
+// named after their clip and span (app/export.hpp).
+#include <cstdio>
+#include <memory>
+
+#include "app/export.hpp"
+#include "cli/commands.hpp"
+#include "index/index.hpp"
+
+namespace ps::cli {
+
+namespace {
+
+struct ExportArgs {
+  std::string db;
+  std::vector<std::int64_t> ids;
+  std::string out;
+  bool force = false;
+  InputOptions input;
+};
+
+}  // namespace
+
+Run add_export_command(CLI::App& app) {
+  auto args = std::make_shared<ExportArgs>();
+  auto* command = app.add_subcommand(
+      "export",
+      "Write behaviours of the index as BVH files, each named after its clip and span: "
+      "14_06_490-1070.bvh is clip 14_06, source frames 490 up to 1070 (exclusive), at the "
+      "source's frame rate, in centimetres. Ids are those `puppetsearch behaviors` lists "
+      "(and `query --json` prints). Every id is checked, and every source clip read, before "
+      "anything is written; each file is written atomically. Prints one line per file.");
+  command->add_option("--db", args->db, "index file")->required();
+  command->add_option("ID", args->ids, "behaviour ids, as `puppetsearch behaviors --db FILE` lists them (`query --json` prints them too)")
+      ->required()
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("-o,--out", args->out, "folder to write into (created if missing)")->required();
+  command->add_flag("--force", args->force,
+                    "overwrite files that exist already (without it, an existing file is refused "
+                    "with exit status 2 and nothing is written)");
+  add_input_options(*command, args->input);
+  return [args] {
+    auto index = Index::open(args->db, false);
+    if (!index) return report(index.error());
+    auto exported = export_behaviors(*index, args->ids, args->input.read_options());
+    if (!exported) return report(exported.error());
+    auto written = write_exported(*exported, args->out, args->force);
+    if (!written) return report(written.error());
+    for (std::size_t i = 0; i < written->size(); ++i) {
+      const auto& e = (*exported)[i];
+      std::printf("wrote %s: behaviour %lld, %d frames at %.6g fps\n", (*written)[i].string().c_str(),
+                  static_cast<long long>(e.behavior.id), e.clip.frames, e.clip.fps);
+    }
+    return 0;
+  };
+}
+
+}  // namespace ps::cli
