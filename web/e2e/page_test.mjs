@@ -1,6 +1,7 @@
 // The web page end to end in headless Chromium (playwright-core, Debian's chromium):
 // the page loads, the virtual puppet answers a slider and a drag, an uploaded take
-// plays into the live view, results appear and refresh, a result is chosen, played,
+// plays into the live view, results appear and refresh, the sample take of examples/
+// plays and ranks, a result is chosen, played,
 // paused and scrubbed, and its BVH export parses with `puppetsearch info`.
 // Screenshots and the latency figures go to --out. Exit 77 (ctest: skipped) only
 // when Chromium or playwright-core is missing.
@@ -112,6 +113,23 @@ try {
   assert.equal(ids.length, 10);
   assert.ok(ids.slice(0, 3).includes(target.id), `behaviour ${target.id} in the top 3 of ${ids}`);
   await shot('5-results');
+
+  // The sample take of examples/ (recorded from the emulated puppet doing CMU 14_06's
+  // jumping jacks, frames 40 to 448) uploads and plays, and "query whole file" ranks
+  // a behaviour of those frames among the ten shown.
+  const sampleTake = path.join(path.dirname(new URL(import.meta.url).pathname), '..', '..', 'examples', 'jumping-jacks.take.csv');
+  const shownBeforeSample = (await stats()).resultsShownMs.length;
+  await page.setInputFiles('#upload', sampleTake);
+  await waitFor(() => document.getElementById('status').textContent.includes('jumping-jacks.take.csv'));
+  await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownBeforeSample, { timeout: 30000 });
+  const shownAfterSample = (await stats()).resultsShownMs.length;
+  await page.locator('#query-file').click();
+  await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownAfterSample, { timeout: 30000 });
+  const sampleIds = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => Number(li.dataset.id)));
+  assert.equal(sampleIds.length, 10);
+  const ofSource = behaviors.filter((b) => b.clip.endsWith('14_06.amc') && b.start_frame < 448 && b.end_frame > 40).map((b) => b.id);
+  assert.ok(sampleIds.some((id) => ofSource.includes(id)), `a behaviour of 14_06 40:448 (${ofSource}) among ${sampleIds}`);
+  await shot('5b-sample-take');
 
   // Choose the first result: it plays beside the performance; pause and scrub.
   await page.locator('#results li').first().click();
