@@ -75,3 +75,13 @@ if(TARGET ps_server_tests)
   endif()
 endif()
 puppetsearch_tests(device ps_device ps_io nlohmann_json::nlohmann_json)
+
+# The demo's steps (scripts/demo-steps.sh --quick: info, import of the staged data,
+# stats, behaviors, a clip query, a query with the sample take, export, a small eval,
+# serve) with this build's program; fails when any step fails.
+find_program(BASH_PROGRAM bash)
+if(BASH_PROGRAM AND TARGET puppetsearch)
+  add_test(NAME demo_steps COMMAND "${BASH_PROGRAM}" "${PROJECT_SOURCE_DIR}/scripts/demo-steps.sh" --quick
+           "$<TARGET_FILE:puppetsearch>" "${PUPPETSEARCH_DATA_DIR}" "${CMAKE_BINARY_DIR}/demo-steps")
+  set_tests_properties(demo_steps PROPERTIES TIMEOUT 300)
+endif()
