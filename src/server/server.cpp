@@ -1,7 +1,13 @@
 #include "server/server.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
+
+#include <netdb.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <fmt/format.h>
 
@@ -81,6 +87,56 @@ void serve_static(WebServer::State& s, const httplib::Request& req, httplib::Res
   res.set_content(text, mime_type(*path).c_str());
 }
 
+// httplib's default socket options add SO_REUSEPORT, with which a second server binds
+// a port one already listens on (the kernel then shares the connections between them,
+// and the page meets both servers' tokens). SO_REUSEADDR alone only lets a restarted
+// server take the port over from connections still in TIME_WAIT.
+void listener_socket_options(int sock) {
+  int yes = 1;
+  ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+}
+
+// Why binding host:port failed, found by trying it again with a socket of our own
+// (httplib's bind reports only that it failed).
+Error bind_error(const std::string& host, int port) {
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  hints.ai_flags = AI_PASSIVE;
+  addrinfo* found = nullptr;
+  const std::string service = std::to_string(port);
+  if (const int rc = ::getaddrinfo(host.c_str(), service.c_str(), &hints, &found); rc != 0) {
+    return make_error(ErrorKind::io, "cannot listen on {} port {}: {}", host, port, ::gai_strerror(rc));
+  }
+  int error = 0;
+  for (const addrinfo* a = found; a != nullptr; a = a->ai_next) {
+    const int sock = ::socket(a->ai_family, a->ai_socktype, a->ai_protocol);
+    if (sock < 0) {
+      error = errno;
+      continue;
+    }
+    listener_socket_options(sock);
+    const bool bound = ::bind(sock, a->ai_addr, a->ai_addrlen) == 0;
+    error = bound ? 0 : errno;
+    ::close(sock);
+    if (bound || error == EADDRINUSE) break;
+  }
+  ::freeaddrinfo(found);
+  if (error == EADDRINUSE) {
+    return make_error(ErrorKind::io,
+                      "port {} on {} is in use (another puppetsearch serve?); pick another with --port N",
+                      port, host);
+  }
+  if (error == EADDRNOTAVAIL) {
+    return make_error(ErrorKind::io, "cannot listen on {} port {}: {} is not an address of this machine",
+                      host, port, host);
+  }
+  if (error != 0) {
+    return make_error(ErrorKind::io, "cannot listen on {} port {}: {}", host, port, std::strerror(error));
+  }
+  return make_error(ErrorKind::io, "cannot listen on {} port {}", host, port);
+}
+
 }  // namespace
 
 WebServer::WebServer(std::unique_ptr<State> state) : state_(std::move(state)) {}
@@ -127,6 +183,7 @@ Expected<std::unique_ptr<WebServer>> WebServer::create(const ServeOptions& given
   state->host_names = allowed_host_names(state->options.host);
 
   State& s = *state;
+  s.http.set_socket_options(listener_socket_options);
   s.http.set_payload_max_length(s.options.max_upload_bytes);
   s.http.set_pre_routing_handler([&s](const httplib::Request& req, httplib::Response& res) {
     return refuse(s, req, res) ? httplib::Server::HandlerResponse::Handled
@@ -154,10 +211,7 @@ Status WebServer::bind() {
   } else if (s.http.bind_to_port(s.options.host, s.options.port)) {
     s.port = s.options.port;
   }
-  if (s.port == 0) {
-    return make_error(ErrorKind::io, "cannot listen on {}:{} (in use, or not an address of this machine)",
-                      s.options.host, s.options.port);
-  }
+  if (s.port == 0) return bind_error(s.options.host, s.options.port);
   return ok();
 }
 

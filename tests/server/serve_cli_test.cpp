@@ -1,10 +1,15 @@
 // `puppetsearch serve` as a program: prints its URL, warns when not on loopback,
-// answers, stops cleanly on SIGINT; a missing index is a clear error.
+// answers, stops cleanly on SIGINT; a missing index is a clear error; a port already
+// in use is refused.
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include "cli/run_cli.hpp"
+#include "server/child_process.hpp"
 #include "server/server_fixture.hpp"
 
 namespace ps::server::test {
@@ -82,6 +87,61 @@ TEST_F(ServerTest, ServeWithoutAnIndexOrPageFolderFailsClearly) {
   EXPECT_NE(no_page.err.find("nowhere"), std::string::npos) << no_page.err;
   const auto usage = run("serve --db " + (dir_ / "index.db").string() + " --port 70000");
   EXPECT_EQ(usage.status, 2);
+}
+
+
+// A second `serve` on the port of a running one used to start anyway (both bound it
+// with SO_REUSEPORT and the kernel shared the connections between them): now it is
+// refused, naming host and port, with the I/O exit status.
+TEST_F(ServerTest, ServeRefusesAPortAnotherServeListensOn) {
+  const std::string db = (dir_ / "index.db").string();
+  const std::string page = (dir_ / "page").string();
+  ChildProcess first(PUPPETSEARCH_CLI, {"serve", "--db", db, "--web", page, "--port", "0"});
+  ASSERT_TRUE(first.wait_for_output("/\n", std::chrono::seconds(30))) << first.output();
+  const std::string out = first.output();
+  const auto at = out.find("http://127.0.0.1:");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::string port = std::to_string(std::stoi(out.substr(at + std::string("http://127.0.0.1:").size())));
+
+  ChildProcess second(PUPPETSEARCH_CLI, {"serve", "--db", db, "--web", page, "--port", port});
+  // Returns early only if it started serving (the bug); else when it exits.
+  const bool served = second.wait_for_output("serving", std::chrono::seconds(30));
+  const int status = second.stop(SIGTERM);
+  EXPECT_FALSE(served) << second.output();
+  ASSERT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 4) << second.output();
+  EXPECT_NE(second.output().find("port " + port + " on 127.0.0.1 is in use (another puppetsearch serve?); "
+                                 "pick another with --port N"),
+            std::string::npos)
+      << second.output();
+  // The first one still answers.
+  httplib::Client c("127.0.0.1", std::stoi(port));
+  auto res = c.Get("/api/info");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+}
+
+// Any other listener on the port: the same clear refusal.
+TEST_F(ServerTest, ServeRefusesAPortAnotherProgramListensOn) {
+  const int sock = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(sock, 0);
+  int yes = 1;
+  ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = 0;
+  ASSERT_EQ(::bind(sock, reinterpret_cast<sockaddr*>(&address), sizeof address), 0);
+  ASSERT_EQ(::listen(sock, 4), 0);
+  socklen_t length = sizeof address;
+  ASSERT_EQ(::getsockname(sock, reinterpret_cast<sockaddr*>(&address), &length), 0);
+  const int port = ntohs(address.sin_port);
+  const auto r = run("serve --db " + (dir_ / "index.db").string() + " --web " + (dir_ / "page").string() +
+                     " --port " + std::to_string(port));
+  ::close(sock);
+  EXPECT_EQ(r.status, 4) << r.err;
+  EXPECT_NE(r.err.find("port " + std::to_string(port) + " on 127.0.0.1 is in use"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("serving"), std::string::npos) << r.out;
 }
 
 }  // namespace
