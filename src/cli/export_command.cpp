@@ -38,7 +38,14 @@ Run add_export_command(CLI::App& app) {
   command->add_flag("--force", args->force,
                     "overwrite files that exist already (without it, an existing file is refused "
                     "with exit status 2 and nothing is written)");
-  add_input_options(*command, args->input);
+  // How the sources are read: as `import` read them (--map does not matter here).
+  command->add_option("--asf", args->input.asf,
+                      "ASF skeleton for .amc sources, if import was given one (default: the .asf "
+                      "beside each AMC)");
+  command->add_option("--bvh-unit", args->input.bvh_unit_m,
+                      "metres per BVH length unit of .bvh sources, if import was given one "
+                      "(default: guessed as import does)")
+      ->check(CLI::PositiveNumber);
   return [args] {
     auto index = Index::open(args->db, false);
     if (!index) return report(index.error());
