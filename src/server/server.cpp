@@ -87,10 +87,10 @@ void serve_static(WebServer::State& s, const httplib::Request& req, httplib::Res
   res.set_content(text, mime_type(*path).c_str());
 }
 
-// httplib's default socket options add SO_REUSEPORT, with which a second server binds
-// a port one already listens on (the kernel then shares the connections between them,
-// and the page meets both servers' tokens). SO_REUSEADDR alone only lets a restarted
-// server take the port over from connections still in TIME_WAIT.
+// httplib's default socket option on Linux is SO_REUSEPORT, with which a second server
+// binds a port one already listens on (the kernel then shares the connections between
+// them, and the page meets both servers' tokens). SO_REUSEADDR instead only lets a
+// restarted server take the port over from connections still in TIME_WAIT.
 void listener_socket_options(int sock) {
   int yes = 1;
   ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
