@@ -208,10 +208,11 @@ Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, cons
   WorkerPool::shared().run(std::clamp<int>(threads, 1, static_cast<int>(count)), [&] {
     for (std::size_t g = next.fetch_add(1); g < count; g = next.fetch_add(1)) {
       const SkeletonGroup& group = index.groups[g];
-      Expected<FeatureMatrix> features =
-          group.query ? group.query->take_features(take, index.feature_fps, kMinQuerySeconds)
-                      : Expected<FeatureMatrix>(group.unmapped ? *group.unmapped
-                                                               : make_error(ErrorKind::internal, "group {} has no skeleton", g));
+      if (!group.query) {  // a leader whose joints cannot be found: say why
+        errors[g] = group.unmapped ? *group.unmapped : make_error(ErrorKind::internal, "group {} has no skeleton", g);
+        continue;
+      }
+      auto features = group.query->take_features(take, index.feature_fps, kMinQuerySeconds);
       if (features) {
         models[g] = make_model(std::move(*features));
       } else {

@@ -71,7 +71,7 @@ Expected<Clip> build_clip(const AsfSkeleton& skeleton, const AmcMotion& motion, 
   }
   if (motion.values_per_frame != per_frame || motion.frames < 0 ||
       motion.values.size() != static_cast<std::size_t>(motion.frames) * per_frame) {
-    return Error{ErrorKind::internal, "AMC values do not match the ASF skeleton", motion.file, 0, 0};
+    return file_error(ErrorKind::internal, motion.file, "AMC values do not match the ASF skeleton");
   }
 
   // Raw joints: 0 = root, 1 + b = bone b, then end sites.
@@ -83,8 +83,7 @@ Expected<Clip> build_clip(const AsfSkeleton& skeleton, const AmcMotion& motion, 
   for (int b = 0; b < bone_count; ++b) {
     const AsfBone& bone = skeleton.bones[b];
     if (bone.parent < -1 || bone.parent >= bone_count) {
-      return Error{ErrorKind::internal, fmt::format("bone {} has an invalid parent", bone.name),
-                   skeleton.file, bone.line, 0};
+      return located_error(ErrorKind::internal, skeleton.file, bone.line, 0, "bone {} has an invalid parent", bone.name);
     }
     Vec3 offset = Vec3::Zero();
     if (bone.parent >= 0) {
@@ -197,8 +196,7 @@ Expected<std::filesystem::path> find_asf_for(const std::filesystem::path& amc_pa
     best_length = candidate_stem.size();
   }
   if (ec) {
-    return Error{ErrorKind::io, fmt::format("cannot list {} to find the skeleton: {}", folder.string(), ec.message()),
-                 amc_path.string(), 0, 0};
+    return file_error(ErrorKind::io, amc_path.string(), "cannot list {} to find the skeleton: {}", folder.string(), ec.message());
   }
   if (best_length == 0) {
     std::string tried;
@@ -206,9 +204,7 @@ Expected<std::filesystem::path> find_asf_for(const std::filesystem::path& amc_pa
       if (!tried.empty()) tried += ", ";
       tried += stem.substr(0, n) + ".asf";
     }
-    return Error{ErrorKind::io,
-                 fmt::format("no skeleton for this AMC file: looked in {} for {}", folder.string(), tried),
-                 amc_path.string(), 0, 0};
+    return file_error(ErrorKind::io, amc_path.string(), "no skeleton for this AMC file: looked in {} for {}", folder.string(), tried);
   }
   return best;
 }

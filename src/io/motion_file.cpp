@@ -14,9 +14,7 @@ Expected<Clip> read_motion(const std::filesystem::path& path, const ReadOptions&
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext == ".bvh") return read_bvh(path, options);
   if (ext == ".amc") return read_asf_amc(path, options);
-  return Error{ErrorKind::unsupported,
-               fmt::format("unknown motion format '{}' (expected .bvh or .amc)", ext),
-               path.string(), 0, 0};
+  return file_error(ErrorKind::unsupported, path.string(), "unknown motion format '{}' (expected .bvh or .amc)", ext);
 }
 
 }  // namespace ps

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "app/export.hpp"
 #include "app/query_json.hpp"
 #include "app/query_settings.hpp"
 #include "io/bvh.hpp"
@@ -200,12 +201,16 @@ void register_api(WebServer::State& state) {
   http.Get(R"(/api/behaviors/(\d{1,15})/bvh)", [&s](const httplib::Request& req, httplib::Response& res) {
     const auto behavior = find_behavior(s, req.matches[1]);
     if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
-    auto clip = read_motion(behavior->clip);
-    if (!clip) return send_error(res, clip.error());
-    auto cut = slice(*clip, behavior->start_frame, std::min(behavior->end_frame, clip->frames));
-    if (!cut) return send_error(res, cut.error());
-    res.set_header("Content-Disposition", fmt::format("attachment; filename=\"behavior-{}.bvh\"", behavior->id));
-    res.set_content(format_bvh(*cut), "application/octet-stream");
+    // The same cut and file name as `puppetsearch export` (app/export.hpp).
+    Expected<std::vector<ExportedBehavior>> exported = make_error(ErrorKind::internal, "not exported");
+    {
+      std::lock_guard lock(s.index_mutex);
+      exported = export_behaviors(s.index, {behavior->id});
+    }
+    if (!exported) return send_error(res, exported.error());
+    const ExportedBehavior& out = exported->front();
+    res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"", out.file_name));
+    res.set_content(format_bvh(out.clip), "application/octet-stream");
   });
 
   http.Post("/api/query", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {

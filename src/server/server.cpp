@@ -166,10 +166,8 @@ Expected<std::unique_ptr<WebServer>> WebServer::create(const ServeOptions& given
   std::error_code ec;
   const auto root = std::filesystem::canonical(options.static_dir, ec);
   if (ec || !std::filesystem::is_regular_file(root / "index.html")) {
-    return Error{ErrorKind::io,
-                 "the web page's folder is missing or has no index.html (build the "
-                 "puppetsearch_web target, or give --web DIR)",
-                 options.static_dir.string(), 0, 0};
+    return file_error(ErrorKind::io, options.static_dir.string(), "the web page's folder is missing or has no index.html (build the "
+                 "puppetsearch_web target, or give --web DIR)");
   }
   auto index = Index::open(options.db, false);
   if (!index) return index.take_error();

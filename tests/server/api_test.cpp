@@ -36,7 +36,11 @@ TEST_F(ServerTest, BehavioursPreviewsAndBvhExport) {
   auto bvh = client().Get(("/api/behaviors/" + std::to_string(b["id"].get<int>()) + "/bvh").c_str());
   ASSERT_TRUE(bvh);
   ASSERT_EQ(bvh->status, 200);
-  EXPECT_NE(bvh->get_header_value("Content-Disposition").find(".bvh"), std::string::npos);
+  // Named as `puppetsearch export` names it: clip stem and span.
+  const std::string name = std::filesystem::path(b["clip"].get<std::string>()).stem().string() + "_" +
+                           std::to_string(b["start_frame"].get<int>()) + "-" +
+                           std::to_string(b["end_frame"].get<int>()) + ".bvh";
+  EXPECT_EQ(bvh->get_header_value("Content-Disposition"), "attachment; filename=\"" + name + "\"");
   auto clip = parse_bvh(bvh->body, "export.bvh");
   ASSERT_TRUE(clip) << clip.error().describe();
   EXPECT_EQ(clip->frames, b["end_frame"].get<int>() - b["start_frame"].get<int>());
