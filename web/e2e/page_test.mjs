@@ -71,6 +71,16 @@ try {
   await waitFor(() => window.ps.stats.frames > 10);
   await shot('1-loaded');
 
+  // The command line's defaults (DTW + Jvh, automatic limbs), and only the methods this
+  // index can answer (it has no GP-LVM models).
+  const controls = await page.evaluate(() => ({
+    method: document.getElementById('method').value,
+    methods: [...document.getElementById('method').options].map((o) => o.value),
+    jvh: document.getElementById('jvh').checked,
+    auto: document.getElementById('limbs-auto').checked,
+  }));
+  assert.deepEqual(controls, { method: 'dtw', methods: ['dtw', 'sm-pca', 'msm', 'dspm-pca'], jvh: true, auto: true });
+
   // A slider moves the live figure: the left hand rises above the left shoulder.
   const handAboveShoulder = () => page.evaluate(() => { const j = window.ps.live(); return j[5 * 3 + 1] - j[1 * 3 + 1]; });
   assert.ok(await handAboveShoulder() < 0, 'arms start down');
