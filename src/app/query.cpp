@@ -38,11 +38,6 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
   std::optional<std::int64_t> first;
   for (const auto& s : *skeletons) {
     if (*json && s.definition == **json) first = s.id;
-    auto stored = skeleton_from_json(s.definition);
-    if (!stored) return with_context(stored.take_error(), fmt::format("skeleton {}", s.id), index.path().string());
-    if (!stored->mapping.empty()) {
-      loaded.stored_mappings[skeleton_json(*stored->skeleton)] = stored->mapping;
-    }
   }
   auto grouping = group_skeletons(*skeletons, first, kSkeletonGroupTolerance_m);
   if (!grouping) return grouping.take_error();
@@ -54,15 +49,12 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
   std::stable_sort(behaviors->begin(), behaviors->end(),
                    [&](const BehaviorEntry& a, const BehaviorEntry& b) { return group_of(a) < group_of(b); });
   loaded.groups = std::move(grouping->groups);
+  loaded.stored_mappings = std::move(grouping->stored_mappings);
   loaded.ranges.resize(loaded.groups.size());
   for (int b = 0; b < static_cast<int>(behaviors->size()); ++b) {
     GroupRange& range = loaded.ranges[static_cast<std::size_t>(group_of((*behaviors)[static_cast<std::size_t>(b)]))];
     if (range.end == 0) range.begin = b;
     range.end = b + 1;
-  }
-  for (std::size_t g = 0; g < loaded.groups.size(); ++g) {
-    loaded.groups[g].begin = loaded.ranges[g].begin;
-    loaded.groups[g].end = loaded.ranges[g].end;
   }
   // The GP-LVM models, whatever settings `import --gplvm` trained them with (the
   // GP-LVM metrics refuse a set that lacks any, naming `import --gplvm`).
@@ -143,7 +135,7 @@ Expected<FeatureMatrix> example_features(const LoadedIndex& index, const std::fi
                       "the example lasts {:.3f} s; a query needs at least {} s", source.duration_s(),
                       kMinQuerySeconds);
   }
-  if (mapping == nullptr) {
+  if (mapping == nullptr && !index.stored_mappings.empty()) {
     const auto stored = index.stored_mappings.find(skeleton_json(*source.skeleton));
     if (stored != index.stored_mappings.end()) mapping = &stored->second;
   }
@@ -178,7 +170,7 @@ Expected<std::vector<QueryHit>> hits_of(const LoadedIndex& index, Expected<std::
 
 Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const FeatureMatrix& query,
                                           const QuerySettings& settings) {
-  if (auto valid = settings.validate_for(index); !valid) return valid.take_error();
+  if (auto valid = settings.validate(); !valid) return valid.take_error();
   auto metric = make_metric(settings.method, settings.retrieval);
   if (!metric) return metric.take_error();
   const auto one_model = [&]() -> Expected<std::vector<RetrievalModel>> {
@@ -228,7 +220,7 @@ Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, cons
 
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const Take& take,
                                                const QuerySettings& settings) {
-  if (auto valid = settings.validate_for(index); !valid) return valid.take_error();
+  if (auto valid = settings.validate(); !valid) return valid.take_error();
   auto metric = make_metric(settings.method, settings.retrieval);
   if (!metric) return metric.take_error();
   // The ranking's threads get ready while the take becomes features (group_rank.hpp).

@@ -41,14 +41,6 @@ std::vector<std::string> answerable_methods(const LoadedIndex& index) {
   return out;
 }
 
-Status QuerySettings::validate_for(const LoadedIndex& index) const {
-  if (auto valid = validate(); !valid) return valid;
-  if (!index.set) return make_error(ErrorKind::internal, "the index is not loaded");
-  auto metric = make_metric(method, retrieval);
-  if (!metric) return metric.take_error();
-  return (*metric)->check(*index.set);  // GP-LVM: says to re-import with --gplvm
-}
-
 Expected<QuerySettings> query_settings_from_json(const nlohmann::json& body) {
   QuerySettings settings;
   const char* field = "";

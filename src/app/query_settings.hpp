@@ -39,12 +39,12 @@ struct QuerySettings {
 
   // Usage error naming the first bad field: an unknown method, top or threads out of
   // range, more subspace dimensions than the index stores, bad retrieval settings.
+  // Whether the index can answer the method (GP-LVM needs models) is the metric's
+  // own check, made by every ranking (rank.hpp).
   Status validate() const;
-  // validate(), then whether `index` can answer the method (GP-LVM needs models).
-  Status validate_for(const LoadedIndex& index) const;
 };
 
-// The methods `index` can answer, in metric_names() order.
+// The methods `index` can answer (each metric's check), in metric_names() order.
 std::vector<std::string> answerable_methods(const LoadedIndex& index);
 
 // Settings from a JSON object's "method", "jvh", "limbs", "top" and "one_skeleton"

@@ -40,6 +40,7 @@ Expected<SkeletonGrouping> group_skeletons(const std::vector<SkeletonEntry>& ske
     auto stored = skeleton_from_json(entry->definition);
     if (!stored) return stored.take_error();
     const auto skeleton = stored->skeleton;
+    if (!stored->mapping.empty()) out.stored_mappings[skeleton_json(*skeleton)] = stored->mapping;
     auto query = QuerySkeleton::create(std::move(*stored));
     std::optional<Eigen::VectorXf> features;
     if (query) features = tpose_features(**query);

@@ -37,7 +37,6 @@ struct SkeletonGroup {
   std::optional<Error> unmapped;
   std::string name;                          // its name
   std::vector<std::int64_t> members;         // skeleton ids (SkeletonEntry::id), it first
-  int begin = 0, end = 0;  // its behaviours, [begin, end) of LoadedIndex::behaviors
 };
 
 // The 42 T-pose features (frames x 42 row of body_features.hpp) of a skeleton.
@@ -47,7 +46,10 @@ Eigen::VectorXf tpose_features(const QuerySkeleton& skeleton);
 double proportion_difference_m(const Eigen::VectorXf& a, const Eigen::VectorXf& b);
 
 struct SkeletonGrouping {
-  std::vector<SkeletonGroup> groups;  // begin/end left 0
+  std::vector<SkeletonGroup> groups;
+  // Every skeleton's stored joint mapping (when it has one) by its joints-only JSON
+  // (skeleton_json without a mapping), read while grouping.
+  std::map<std::string, JointMapping> stored_mappings;
   std::map<std::int64_t, int> group_of;  // skeleton id -> position in groups
 };
 

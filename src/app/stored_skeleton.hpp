@@ -39,9 +39,7 @@ class QuerySkeleton {
   // An error when the skeleton's feature joints cannot be found or driven.
   static Expected<std::shared_ptr<const QuerySkeleton>> create(StoredSkeleton stored);
 
-  const StoredSkeleton& stored() const { return stored_; }
   const std::shared_ptr<const Skeleton>& skeleton() const { return stored_.skeleton; }
-  const FeatureExtractor& extractor() const { return extractor_; }
 
   // frames x 42 features at `fps` of the take retargeted onto this skeleton; a take
   // shorter than `min_seconds` is a usage error naming it.

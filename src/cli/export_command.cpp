@@ -28,7 +28,7 @@ Run add_export_command(CLI::App& app) {
       "Write behaviours of the index as BVH files, each named after its clip and span: "
       "14_06_490-1070.bvh is clip 14_06, source frames 490 up to 1070 (exclusive), at the "
       "source's frame rate, in centimetres. Ids are those `puppetsearch behaviors` lists "
-      "(and `query --json` prints). Every id is checked, and every source clip read, before "
+      "(and `query` shows in its id column). Every id is checked, and every source clip read, before "
       "anything is written; each file is written atomically. Prints one line per file.");
   command->add_option("--db", args->db, "index file")->required();
   command->add_option("ID", args->ids, "behaviour ids, as `puppetsearch behaviors --db FILE` lists them (`query --json` prints them too)")

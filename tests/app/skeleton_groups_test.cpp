@@ -109,14 +109,15 @@ TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
   ASSERT_GE(index.groups.size(), 2u);
   EXPECT_EQ(index.groups.front().query, index.query_skeleton);
   int covered = 0;
-  for (const auto& group : index.groups) {
+  ASSERT_EQ(index.ranges.size(), index.groups.size());
+  for (const auto& group : index.ranges) {
     EXPECT_EQ(group.begin, covered);
     EXPECT_LT(group.begin, group.end);
     covered = group.end;
     // A group holds one format's skeletons only; the first (the query skeleton's) CMU's.
     const bool bvh = is_bvh(index.behaviors[static_cast<std::size_t>(group.begin)]);
     for (int b = group.begin; b < group.end; ++b) EXPECT_EQ(is_bvh(index.behaviors[static_cast<std::size_t>(b)]), bvh);
-    if (&group == &index.groups.front()) {
+    if (&group == &index.ranges.front()) {
       EXPECT_FALSE(bvh);
     }
   }
@@ -124,7 +125,7 @@ TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
   EXPECT_EQ(index.behaviors.size(), static_cast<std::size_t>(index.set->size()));
 
   // rank() over a group's range is the full ranking restricted to it.
-  const auto& b = index.behaviors[static_cast<std::size_t>(index.groups[1].begin)];
+  const auto& b = index.behaviors[static_cast<std::size_t>(index.ranges[1].begin)];
   auto take = test::take_of(b);
   ASSERT_TRUE(take) << take.error().describe();
   auto models = take_models(index, *take, true);
@@ -136,8 +137,8 @@ TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
   options.jvh = true;
   const auto all = rank(models->front(), *index.set, **metric, options);
   ASSERT_TRUE(all);
-  options.begin = index.groups[1].begin;
-  options.end = index.groups[1].end;
+  options.begin = index.ranges[1].begin;
+  options.end = index.ranges[1].end;
   options.top_n = 5;
   const auto some = rank(models->front(), *index.set, **metric, options);
   ASSERT_TRUE(some);
@@ -250,7 +251,7 @@ TEST_F(SkeletonGroupsTest, ATakeMadeExactlyFromABvhBehaviourFindsItOnItsOwnSkele
 
 TEST_F(SkeletonGroupsTest, QueryCommandTakesOneSkeleton) {
   const LoadedIndex index = load("both.db");
-  const auto& b = index.behaviors[static_cast<std::size_t>(index.groups.back().begin)];
+  const auto& b = index.behaviors[static_cast<std::size_t>(index.ranges.back().begin)];
   auto take = test::take_of(b);
   ASSERT_TRUE(take) << take.error().describe();
   const auto path = dir_ / "bvh.take.csv";
@@ -279,8 +280,8 @@ TEST_F(SkeletonGroupsTest, QueryCommandTakesOneSkeleton) {
 TEST_F(SkeletonGroupsTest, AOneSkeletonIndexRanksAsWithoutGroups) {
   const LoadedIndex index = load("one.db");
   ASSERT_EQ(index.groups.size(), 1u);
-  EXPECT_EQ(index.groups.front().begin, 0);
-  EXPECT_EQ(index.groups.front().end, index.set->size());
+  EXPECT_EQ(index.ranges.front().begin, 0);
+  EXPECT_EQ(index.ranges.front().end, index.set->size());
   for (std::size_t i = 1; i < index.behaviors.size(); ++i) EXPECT_LT(index.behaviors[i - 1].id, index.behaviors[i].id);
   for (std::size_t i = 0; i < index.behaviors.size(); i += 7) {
     const auto& b = index.behaviors[i];
