@@ -4,6 +4,7 @@
 #include <poll.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <thread>
 
@@ -167,7 +168,28 @@ Expected<Take> record_performance(const RecordSettings& s) {
                ::isatty(2) != 0 ? "\r\033[K" : "", recorder.samples(), recorder.seconds(),
                static_cast<unsigned long long>(status.decoder.dropped_frames),
                static_cast<unsigned long long>(status.decoder.bad_frames));
-  return recorder.take();
+  if (status.out_of_range != 0) {
+    std::fprintf(stderr, "warning: %llu samples rejected: a pot read above full scale (%u); check the wiring\n",
+                 static_cast<unsigned long long>(status.out_of_range), PUPPET_POT_FULL_SCALE);
+  }
+  auto take = recorder.take();
+  if (take) warn_about_gaps(*take, status.reconnects);
+  return take;
+}
+
+void warn_about_gaps(const Take& take, int reconnects) {
+  if (take.gaps.empty()) return;
+  const TakeGap longest = *std::max_element(take.gaps.begin(), take.gaps.end(), [](const TakeGap& a, const TakeGap& b) {
+    return a.to_s - a.from_s < b.to_s - b.from_s;
+  });
+  std::string causes = reconnects > 0 ? fmt::format("the device was disconnected {} time{}", reconnects,
+                                                    reconnects == 1 ? "" : "s")
+                                      : std::string("frames were lost");
+  std::fprintf(stderr,
+               "warning: the take has %zu gap%s without samples (the longest %.2f s, at %.2f s; %s); "
+               "they are marked with '# gap' lines in the take file\n",
+               take.gaps.size(), take.gaps.size() == 1 ? "" : "s", longest.to_s - longest.from_s, longest.from_s,
+               causes.c_str());
 }
 
 }  // namespace ps::cli

@@ -67,4 +67,7 @@ void add_record_options(CLI::App& command, RecordSettings& settings);
 // and returns it as a take.
 Expected<Take> record_performance(const RecordSettings& settings);
 
+// Tells the user (stderr) when a take has gaps, and why if the session knows.
+void warn_about_gaps(const Take& take, int reconnects);
+
 }  // namespace ps::cli

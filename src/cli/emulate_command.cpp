@@ -51,6 +51,9 @@ Run add_emulate_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   command->add_option("--drop", o.drop_rate, "chance per frame of it not being sent")
       ->check(CLI::Range(0.0, 1.0));
+  command->add_option("--over-scale", o.over_scale_rate,
+                      "chance per frame of one pot reading above full scale (in an otherwise sound frame)")
+      ->check(CLI::Range(0.0, 1.0));
   command->add_option("--disconnect-after", o.disconnect_after_s,
                       "vanish after this many seconds (once), like an unplugged board")
       ->check(CLI::NonNegativeNumber);
@@ -109,10 +112,12 @@ Run add_emulate_command(CLI::App& app) {
     g_stop = true;
     if (timer.joinable()) timer.join();
     const EmulatorStats s = (*emulator)->stats();
-    std::fprintf(stderr, "emulate: %llu frames, %llu dropped, %llu spoiled, %llu garbage bursts, %d disconnects\n",
+    std::fprintf(stderr,
+                 "emulate: %llu frames, %llu dropped, %llu spoiled, %llu over full scale, %llu garbage bursts, "
+                 "%d disconnects\n",
                  static_cast<unsigned long long>(s.frames), static_cast<unsigned long long>(s.dropped),
-                 static_cast<unsigned long long>(s.spoiled), static_cast<unsigned long long>(s.garbage_bursts),
-                 s.disconnects);
+                 static_cast<unsigned long long>(s.spoiled), static_cast<unsigned long long>(s.over_scale),
+                 static_cast<unsigned long long>(s.garbage_bursts), s.disconnects);
     if (!ran) return report(ran.error());
     return 0;
   };

@@ -1,6 +1,8 @@
 // The live device session's reader thread (see device_session.hpp).
 #include "device/device_session.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "device/serial_port.hpp"
@@ -74,6 +76,11 @@ void DeviceSession::send(std::uint8_t command, std::uint16_t rate_hz) {
   outbox_.emplace_back(command, rate_hz);
 }
 
+std::uint64_t DeviceSession::out_of_range_count() const {
+  std::lock_guard lock(mutex_);
+  return status_.out_of_range;
+}
+
 DeviceStatus DeviceSession::status() const {
   std::lock_guard lock(mutex_);
   return status_;
@@ -139,6 +146,12 @@ void DeviceSession::on_packet(const DevicePacket& packet, Clock::time_point now)
   if (!trusted_) {
     std::lock_guard lock(mutex_);
     ++status_.untrusted;
+    return;
+  }
+  if (std::any_of(std::begin(sample->pots), std::end(sample->pots),
+                  [](std::uint16_t raw) { return raw > PUPPET_POT_FULL_SCALE; })) {
+    std::lock_guard lock(mutex_);
+    ++status_.out_of_range;
     return;
   }
   DeviceFrame frame;
@@ -212,6 +225,7 @@ void DeviceSession::run() {
     auto last_identify = Clock::now();
     auto last_stats = Clock::now();
     DecoderStats reported = decoder_.stats();
+    std::uint64_t reported_out_of_range = out_of_range_count();
     while (running_ && alive) {
       if (!trusted_ && Clock::now() - last_identify > kIdentifyEvery) {
         alive = command(PUPPET_CMD_IDENTIFY, 0);
@@ -242,12 +256,19 @@ void DeviceSession::run() {
       }
       pending_.clear();
       const DecoderStats& s = decoder_.stats();
-      if ((s.dropped_frames != reported.dropped_frames || s.bad_frames != reported.bad_frames) &&
+      const std::uint64_t out_of_range = out_of_range_count();
+      if ((s.dropped_frames != reported.dropped_frames || s.bad_frames != reported.bad_frames ||
+           out_of_range != reported_out_of_range) &&
           now - last_stats > kStatsEvery) {
         reported = s;
+        reported_out_of_range = out_of_range;
         last_stats = now;
-        publish(trusted_ ? DeviceState::connected : DeviceState::connecting,
-                fmt::format("{} frames dropped, {} bad frames so far", s.dropped_frames, s.bad_frames));
+        std::string counts = fmt::format("{} frames dropped, {} bad frames", s.dropped_frames, s.bad_frames);
+        if (out_of_range != 0) {
+          counts += fmt::format(", {} samples rejected with a pot above full scale ({})", out_of_range,
+                                PUPPET_POT_FULL_SCALE);
+        }
+        publish(trusted_ ? DeviceState::connected : DeviceState::connecting, counts + " so far");
       }
     }
     if (!running_) {

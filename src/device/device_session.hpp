@@ -54,6 +54,9 @@ struct DeviceStatus {
   DecoderStats decoder;               // over the whole session, across reconnects
   std::uint64_t frames = 0;           // delivered to subscribers
   std::uint64_t untrusted = 0;        // samples ignored because no HELLO came first
+  // Samples rejected because a pot read above PUPPET_POT_FULL_SCALE: no sound firmware
+  // sends one (16 10-bit conversions), so such a frame passed its CRC yet is not a pose.
+  std::uint64_t out_of_range = 0;
   int reconnects = 0;                 // times the port was opened again after a loss
 };
 
@@ -94,6 +97,7 @@ class DeviceSession {
   void on_packet(const DevicePacket& packet, std::chrono::steady_clock::time_point now);
   void sleep_for(std::chrono::milliseconds duration) const;
   void deliver_chunk();
+  std::uint64_t out_of_range_count() const;
 
   SessionOptions options_;
   std::atomic<bool> running_{false};

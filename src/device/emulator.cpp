@@ -86,7 +86,8 @@ Expected<std::unique_ptr<Emulator>> Emulator::create(EmulatorOptions options) {
   if (options.rate_hz < 1 || options.rate_hz > PUPPET_MAX_RATE_HZ) {
     return make_error(ErrorKind::usage, "rate must be 1..{} Hz", PUPPET_MAX_RATE_HZ);
   }
-  for (const double rate : {options.garbage_rate, options.corrupt_rate, options.drop_rate}) {
+  for (const double rate :
+       {options.garbage_rate, options.corrupt_rate, options.drop_rate, options.over_scale_rate}) {
     if (!(rate >= 0 && rate <= 1)) return make_error(ErrorKind::usage, "fault rates are chances per frame, 0..1");
   }
   if (!(options.speed > 0) || !(options.lead_in_s >= 0) || !(options.disconnect_after_s >= 0)) {
@@ -275,6 +276,11 @@ Status Emulator::run(const std::atomic<bool>& stop, const std::function<void(con
       spoiled = garbage.back() != 0;
       ++stats_.garbage_bursts;
       send(garbage);
+    }
+    if (chance(random_) < options_.over_scale_rate) {
+      auto& pot = sample.pots[random_() % PUPPET_POT_COUNT];
+      pot = static_cast<std::uint16_t>(PUPPET_POT_FULL_SCALE + 1 + random_() % (65535 - PUPPET_POT_FULL_SCALE));
+      ++stats_.over_scale;
     }
     Frame frame = encode_sample(sequence, sample);
     if (chance(random_) < options_.corrupt_rate) {

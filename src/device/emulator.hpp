@@ -2,7 +2,8 @@
 // protocol (HELLO on IDENTIFY, ACK on every command, START/STOP/SET_RATE) and, while
 // streaming, sends a take as raw device frames in real time, its angles turned back
 // into pot readings through a calibration. Faults on request: bursts of garbage
-// bytes, corrupted frames, dropped frames (their sequence numbers skipped), and a
+// bytes, corrupted frames, dropped frames (their sequence numbers skipped), pots
+// reading above full scale in frames that are otherwise sound, and a
 // disconnect after which the pty disappears and a new one takes its place (behind
 // the same symlink, like a board that is unplugged and plugged in again).
 #pragma once
@@ -33,6 +34,7 @@ struct EmulatorOptions {
   double garbage_rate = 0;          // chance per frame of a garbage burst before it
   double corrupt_rate = 0;          // chance per frame of one byte of it changed
   double drop_rate = 0;             // chance per frame that it is not sent
+  double over_scale_rate = 0;       // chance per frame of one pot above full scale (sound CRC)
   double disconnect_after_s = 0;    // 0: never; else vanish after this long, once
   double reconnect_after_s = 0.5;   // how long it stays away
   std::string link;                 // symlink kept pointing at the current pty
@@ -46,6 +48,7 @@ struct EmulatorStats {
   std::uint64_t frames = 0;          // samples generated (sent or dropped)
   std::uint64_t dropped = 0;         // samples not sent (fault injection)
   std::uint64_t spoiled = 0;         // samples sent corrupted or after unterminated garbage
+  std::uint64_t over_scale = 0;      // samples sent, well formed, with a pot above full scale
   std::uint64_t garbage_bursts = 0;
   std::uint64_t commands = 0;
   int disconnects = 0;

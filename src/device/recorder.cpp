@@ -113,6 +113,11 @@ Expected<Take> Recorder::take() const {
   }
   const double t0 = take.times_s.front();
   for (double& t : take.times_s) t -= t0;
+  for (std::size_t i = 1; i < take.times_s.size(); ++i) {
+    if (take.times_s[i] - take.times_s[i - 1] > options_.gap_s) {
+      take.gaps.push_back({take.times_s[i - 1], take.times_s[i]});
+    }
+  }
   for (PuppetPose& p : take.poses) p.torso.normalize();
   if (auto valid = validate_take(take); !valid) return valid.take_error();
   return take;

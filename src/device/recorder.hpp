@@ -44,6 +44,7 @@ struct RecorderOptions {
   double still_tolerance_deg = 1.5;  // ... of more than this
   double pre_roll_s = 0.25;     // automatic: keep this much from before the start
   double max_s = 600;           // stop anyway after this long
+  double gap_s = 0.25;          // samples further apart than this mark a gap in the take
 };
 
 class Recorder {
@@ -59,7 +60,8 @@ class Recorder {
   double seconds() const;
 
   // The take recorded: times from its first sample, strictly increasing; the
-  // trailing still second of an automatic stop is cut to pre_roll_s.
+  // trailing still second of an automatic stop is cut to pre_roll_s; stretches with
+  // no samples for longer than gap_s are listed in its gaps.
   Expected<Take> take() const;
 
  private:

@@ -223,7 +223,14 @@ std::string format_take(const Take& take) {
     out += kTakeColumns[c];
     out += c + 1 < kTakeColumnCount ? ',' : '\n';
   }
+  std::size_t gap = 0;
   for (int i = 0; i < take.samples(); ++i) {
+    for (; gap < take.gaps.size() && take.gaps[gap].to_s <= take.times_s[i]; ++gap) {
+      const TakeGap& g = take.gaps[gap];
+      out += fmt::format("# gap: no samples for {:.3f} s, from {:.3f} s to {:.3f} s (device disconnected or "
+                         "frames lost)\n",
+                         g.to_s - g.from_s, g.from_s, g.to_s);
+    }
     const PuppetPose& p = take.poses[i];
     out += fmt::format("{},{},{},{},{}", take.times_s[i], p.torso.w(), p.torso.x(), p.torso.y(),
                        p.torso.z());

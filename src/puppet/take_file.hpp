@@ -22,10 +22,18 @@ namespace ps {
 constexpr int kTakeColumnCount = 19;
 extern const std::array<std::string_view, kTakeColumnCount> kTakeColumns;
 
+// A stretch of a recording with no samples (the device was unplugged, or frames were
+// lost): the samples either side are at from_s and to_s.
+struct TakeGap {
+  double from_s = 0;
+  double to_s = 0;
+};
+
 struct Take {
   std::vector<double> times_s;     // strictly increasing
   std::vector<PuppetPose> poses;   // one per time
   std::string source;              // file it was read from, for messages
+  std::vector<TakeGap> gaps;       // recorder's marks; written as comments, not read back
 
   int samples() const { return static_cast<int>(times_s.size()); }
 };
@@ -38,7 +46,8 @@ Status validate_take(const Take& take);
 Expected<Take> parse_take(std::string_view text, const std::string& file_name);
 Expected<Take> read_take(const std::filesystem::path& path);
 
-// Header and one line per sample, \n line ends, numbers in shortest round-trip form.
+// Header and one line per sample, \n line ends, numbers in shortest round-trip form;
+// each gap is a "# gap: ..." comment line before the sample that ends it.
 std::string format_take(const Take& take);
 Status write_take(const Take& take, const std::filesystem::path& path);
 

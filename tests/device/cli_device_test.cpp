@@ -3,9 +3,11 @@
 // performance; and their usage errors.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_cli.hpp"
+#include "core/file.hpp"
 #include "device/device_test_util.hpp"
 #include "io/motion_file.hpp"
 #include "puppet/retarget.hpp"
@@ -108,6 +110,46 @@ TEST(DeviceCli, RecordFromTheEmulatorGivesBackTheTake) {
     torso_error = std::max(torso_error, recorded->poses[i].torso.angularDistance(expected(i + best).torso));
   }
   EXPECT_LT(torso_error, 4.0 / PUPPET_QUAT_SCALE);
+  std::filesystem::remove(calib);
+  std::filesystem::remove(out);
+}
+
+// The puppet unplugged for a while during `record`: the take keeps what came before
+// and after, the stretch without samples is marked in the file, and the user is told.
+TEST(DeviceCli, RecordMarksADisconnectAsAGapAndSaysSo) {
+  EmulatorOptions o;
+  o.take = walk_take();
+  o.calibration = test::test_calibration();
+  o.loop = true;  // keeps moving, so only --max-seconds ends the recording
+  o.lead_in_s = 0.3;
+  o.disconnect_after_s = 1.2;
+  o.reconnect_after_s = 0.6;
+  o.link = temp_link("ps_record_gap_");
+  RunningEmulator emu(o);
+  ASSERT_TRUE(emu.emulator);
+  const auto calib = temp_file("calib_record_gap.json");
+  const auto out = temp_file("recorded_gap.take.csv");
+  ASSERT_TRUE(write_calibration(o.calibration, calib));
+  const auto r = run("record --device " + o.link + " --calib " + calib.string() + " -o " + out.string() +
+                     " --auto --max-seconds 3 </dev/null");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(emu.emulator->stats().disconnects, 1);
+  EXPECT_NE(r.err.find("warning: the take has 1 gap"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("the device was disconnected 1 time"), std::string::npos) << r.err;
+  auto recorded = read_take(out);
+  ASSERT_TRUE(recorded) << recorded.error().describe();
+  // The longest step between samples is the disconnect (at least the time away).
+  double longest = 0, at = 0;
+  for (int i = 1; i < recorded->samples(); ++i) {
+    const double step = recorded->times_s[i] - recorded->times_s[i - 1];
+    if (step > longest) longest = step, at = recorded->times_s[i - 1];
+  }
+  EXPECT_GE(longest, o.reconnect_after_s);
+  auto file = read_file(out);
+  ASSERT_TRUE(file) << file.error().describe();
+  const std::string& text = *file;
+  const std::string mark = fmt::format("# gap: no samples for {:.3f} s, from {:.3f} s", longest, at);
+  EXPECT_NE(text.find(mark), std::string::npos) << text.substr(0, 2000);
   std::filesystem::remove(calib);
   std::filesystem::remove(out);
 }

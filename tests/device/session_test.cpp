@@ -177,6 +177,34 @@ TEST(DeviceSession, FaultsNeverLetACorruptedFrameThrough) {
               static_cast<unsigned long long>(s.decoder.dropped_frames), 100 * kept);
 }
 
+// A frame whose CRC is sound but whose pot reads above full scale (no sound firmware
+// sends one) is rejected, counted and reported, never turned into a 983-degree angle.
+TEST(DeviceSession, PotsAboveFullScaleAreRejectedAndCounted) {
+  EmulatorOptions o = base_options("ps_overscale_");
+  o.over_scale_rate = 0.2;
+  o.seed = 7;
+  RunningEmulator emu(o);
+  ASSERT_TRUE(emu.emulator);
+  DeviceSession session({.port = o.link, .calibration = o.calibration});
+  Collector c;
+  c.attach(session);
+  session.start();
+  ASSERT_TRUE(c.wait_frames(300, 8s));
+  session.stop();
+  const std::uint64_t sent = emu.emulator->stats().over_scale;
+  std::lock_guard lock(c.mutex);
+  expect_true_frames(c.frames, o);  // an accepted over-scale frame would differ from the take
+  for (const DeviceFrame& f : c.frames) {
+    for (const std::uint16_t raw : f.raw.pots) ASSERT_LE(raw, PUPPET_POT_FULL_SCALE);
+  }
+  const DeviceStatus s = session.status();
+  EXPECT_GT(s.out_of_range, c.frames.size() / 10);  // about 1 in 5 of all frames
+  EXPECT_LE(s.out_of_range, sent);
+  bool reported = false;
+  for (const auto& status : c.statuses) reported |= status.message.find("above full scale") != std::string::npos;
+  EXPECT_TRUE(reported);
+}
+
 TEST(DeviceSession, SurvivesUnplugAndReplug) {
   EmulatorOptions o = base_options("ps_replug_");
   o.disconnect_after_s = 0.4;

@@ -196,6 +196,28 @@ TEST(TakeFile, WriteThenReadGivesTheSameTake) {
   EXPECT_EQ(format_take(*back).substr(0, kHeader.size() + 1), kHeader + "\n");
 }
 
+// A recorder's gaps are written as comment lines just before the sample that ends
+// each, so the file still reads back sample for sample.
+TEST(TakeFile, GapsAreMarkedAsCommentsBeforeTheSampleAfterThem) {
+  Take take;
+  for (const double t : {0.0, 0.02, 0.04, 1.59, 1.61, 2.5}) {
+    take.times_s.push_back(t);
+    take.poses.push_back(PuppetPose{});
+  }
+  take.gaps = {{0.04, 1.59}, {1.61, 2.5}};
+  const std::string text = format_take(take);
+  const auto first = text.find("# gap: no samples for 1.550 s, from 0.040 s to 1.590 s");
+  const auto second = text.find("# gap: no samples for 0.890 s, from 1.610 s to 2.500 s");
+  ASSERT_NE(first, std::string::npos) << text;
+  ASSERT_NE(second, std::string::npos) << text;
+  EXPECT_LT(text.find("\n0.04,"), first);
+  EXPECT_EQ(text.find("\n1.59,"), text.find('\n', first));
+  EXPECT_EQ(text.find("\n2.5,"), text.find('\n', second));
+  auto back = parse_take(text, "gaps.take.csv");
+  ASSERT_TRUE(back) << back.error().describe();
+  EXPECT_EQ(back->times_s, take.times_s);
+}
+
 TEST(TakeFile, ReadingAMissingFileIsAnIoError) {
   auto take = read_take("/nonexistent/folder/x.take.csv");
   ASSERT_FALSE(take);
