@@ -1,184 +1,26 @@
 #include "index/index.hpp"
 
-#include <cstring>
-
-#include <unistd.h>
+#include <climits>
 
 #include "core/hash.hpp"
+#include "index/index_rows.hpp"
 
 namespace ps {
 
 namespace {
 
-constexpr const char* kSchema = R"sql(
-CREATE TABLE meta (
-  key   TEXT PRIMARY KEY,
-  value TEXT NOT NULL
-);
-CREATE TABLE skeletons (
-  id         INTEGER PRIMARY KEY,
-  name       TEXT NOT NULL,
-  hash       TEXT NOT NULL UNIQUE,
-  definition TEXT NOT NULL          -- JSON: joints with name, parent, offset_m
-);
-CREATE TABLE clips (
-  id           INTEGER PRIMARY KEY,
-  path         TEXT NOT NULL UNIQUE,
-  content_hash TEXT NOT NULL,
-  format       TEXT NOT NULL,
-  fps          REAL NOT NULL,
-  frames       INTEGER NOT NULL,
-  skeleton_id  INTEGER NOT NULL REFERENCES skeletons(id),
-  subject      TEXT NOT NULL,
-  description  TEXT NOT NULL
-);
-CREATE TABLE behaviors (
-  id          INTEGER PRIMARY KEY,
-  clip_id     INTEGER NOT NULL REFERENCES clips(id) ON DELETE CASCADE,
-  start_frame INTEGER NOT NULL,     -- source frames, end exclusive
-  end_frame   INTEGER NOT NULL,
-  description TEXT NOT NULL
-);
-CREATE INDEX behaviors_by_clip ON behaviors(clip_id);
-CREATE TABLE behavior_features (
-  behavior_id INTEGER PRIMARY KEY REFERENCES behaviors(id) ON DELETE CASCADE,
-  frames      INTEGER NOT NULL,     -- at meta.feature_fps
-  dims        INTEGER NOT NULL,
-  data        BLOB NOT NULL         -- float32 little-endian, frames x dims row-major
-);
-CREATE TABLE behavior_pca (
-  behavior_id INTEGER PRIMARY KEY REFERENCES behaviors(id) ON DELETE CASCADE,
-  dims        INTEGER NOT NULL,
-  components  INTEGER NOT NULL,
-  mean        BLOB NOT NULL,        -- float32 x dims
-  basis       BLOB NOT NULL,        -- float32 dims x components, column-major
-  variances   BLOB NOT NULL         -- float32 x components, descending
-);
-CREATE TABLE behavior_jvh (
-  behavior_id INTEGER PRIMARY KEY REFERENCES behaviors(id) ON DELETE CASCADE,
-  histogram   BLOB NOT NULL         -- float32 x dims (equation 7)
-);
-)sql";
-
-// Added in schema version 2; version 1 files get it when opened for writing.
-constexpr const char* kGplvmSchema = R"sql(
-CREATE TABLE IF NOT EXISTS behavior_gplvm (
-  behavior_id INTEGER PRIMARY KEY REFERENCES behaviors(id) ON DELETE CASCADE,
-  settings    TEXT NOT NULL,        -- training settings; other settings mean retrain
-  points      INTEGER NOT NULL,     -- N training frames
-  latent_dims INTEGER NOT NULL,     -- q
-  frames      BLOB NOT NULL,        -- int32 x N: behaviour frames (at feature_fps) trained on
-  latent      BLOB NOT NULL,        -- float64 N x q, column-major
-  kernel      BLOB NOT NULL,        -- float64 x 4: rbf variance, inverse width, bias, noise
-  log_likelihood REAL NOT NULL      -- of equation 4 at the optimum
-);
-)sql";
-
 std::span<const std::byte> bytes_of(const float* data, Eigen::Index count) {
   return {reinterpret_cast<const std::byte*>(data), static_cast<std::size_t>(count) * sizeof(float)};
 }
 
-bool copy_floats(std::span<const std::byte> blob, float* out, Eigen::Index count) {
-  if (blob.size() != static_cast<std::size_t>(count) * sizeof(float)) return false;
-  if (count > 0) std::memcpy(out, blob.data(), blob.size());
-  return true;
-}
-
-Status configure(const sql::Database& db, bool writable) {
-  if (auto status = db.exec("PRAGMA foreign_keys = ON"); !status) return status;
-  if (writable) {
-    if (auto status = db.exec("PRAGMA journal_mode = WAL"); !status) return status;
-    if (auto status = db.exec("PRAGMA synchronous = NORMAL"); !status) return status;
-  }
-  return ok();
+// Frames per second as stored for a clip: positive and finite.
+double clip_fps(RowReader& reader, int column) {
+  const double fps = reader.real(column, "fps");
+  if (!reader.error && (fps <= 0 || fps > 100000)) reader.fail("fps", "out of range");
+  return fps;
 }
 
 }  // namespace
-
-Expected<Index> create_index(const std::filesystem::path& path, double feature_fps) {
-  std::error_code ec;
-  if (std::filesystem::exists(path, ec)) {
-    return file_error(ErrorKind::io, path.string(), "already exists");
-  }
-  // Built under a temporary name and renamed into place, so that a crash never
-  // leaves an empty file that is not yet an index.
-  auto building = path;
-  building += fmt::format(".new-{}", ::getpid());
-  auto db = sql::Database::open(building, sql::Database::Mode::read_write_create);
-  if (!db) return db.take_error();
-  auto discard = [&](Error error) {
-    static_cast<void>(db->close());
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) {
-      std::error_code ignored;
-      std::filesystem::remove(building.string() + suffix, ignored);
-    }
-    error.file = path.string();
-    return error;
-  };
-  const auto created = sql::transaction(*db, [&]() -> Status {
-    if (auto status = db->exec(kSchema); !status) return status;
-    if (auto status = db->exec(kGplvmSchema); !status) return status;
-    auto insert = db->prepare("INSERT INTO meta(key, value) VALUES ('feature_fps', ?)");
-    if (!insert) return insert.take_error();
-    insert->bind(1, fmt::format("{}", feature_fps));
-    if (auto status = insert->run(); !status) return status;
-    return db->exec(fmt::format("PRAGMA user_version = {}", kIndexSchemaVersion));
-  });
-  if (!created) return discard(created.error());
-  if (auto closed = db->close(); !closed) return discard(closed.error());
-  std::filesystem::rename(building, path, ec);
-  if (ec) return discard(file_error(ErrorKind::io, std::string(), "cannot create: {}", ec.message()));
-  return Index::open(path, true);
-}
-
-Expected<Index> Index::open(const std::filesystem::path& path, bool writable) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    if (!writable) {
-      return file_error(ErrorKind::io, path.string(), "no such index (create it with `puppetsearch import`)");
-    }
-    return create_index(path, 30.0);
-  }
-  auto db = sql::Database::open(path, sql::Database::Mode::read_write);
-  if (!db && !writable) db = sql::Database::open(path, sql::Database::Mode::read_only);
-  if (!db) return db.take_error();
-  if (!writable) {
-    if (auto status = db->exec("PRAGMA query_only = 1"); !status) return status.take_error();
-  }
-  auto version = db->prepare("PRAGMA user_version");
-  if (!version) return version.take_error();
-  auto row = version->step();
-  if (!row) return row.take_error();
-  const auto found_version = *row ? version->column_int(0) : 0;
-  version = sql::Statement{};
-  if (found_version > kIndexSchemaVersion) {
-    return file_error(ErrorKind::unsupported, path.string(), "index schema version {} is newer than this program's {}; "
-                             "use a newer puppetsearch or rebuild with `import --rebuild`",
-                             found_version, kIndexSchemaVersion);
-  }
-  auto has_meta = db->prepare("SELECT value FROM meta WHERE key = 'feature_fps'");
-  if (found_version < 1 || !has_meta) {
-    return file_error(ErrorKind::bad_input, path.string(), "not a puppetsearch index (no schema version); pass another --db file or "
-                 "rebuild it with `import --rebuild`");
-  }
-  if (auto status = configure(*db, writable); !status) return status.take_error();
-  if (writable && found_version < kIndexSchemaVersion) {
-    // Version 1 -> 2 only adds the GP-LVM table; readers of version 1 files see no
-    // GP-LVM models.
-    auto migrated = sql::transaction(*db, [&]() -> Status {
-      if (auto status = db->exec(kGplvmSchema); !status) return status;
-      return db->exec(fmt::format("PRAGMA user_version = {}", kIndexSchemaVersion));
-    });
-    if (!migrated) return migrated.take_error();
-  }
-  Index index;
-  auto fps_row = has_meta->step();
-  if (!fps_row) return fps_row.take_error();
-  if (*fps_row) index.feature_fps_ = std::stod(has_meta->column_text(0));
-  has_meta = sql::Statement{};
-  index.db_ = std::move(*db);
-  return index;
-}
 
 Expected<std::optional<std::string>> Index::clip_hash(const std::string& path) const {
   auto query = db_.prepare("SELECT content_hash FROM clips WHERE path = ?");
@@ -223,11 +65,11 @@ Expected<std::int64_t> Index::put_clip(const ClipRecord& record) {
     auto behavior = db_.prepare(
         "INSERT INTO behaviors(clip_id, start_frame, end_frame, description) VALUES (?, ?, ?, ?)");
     auto features = db_.prepare(
-        "INSERT INTO behavior_features(behavior_id, frames, dims, data) VALUES (?, ?, ?, ?)");
+        "INSERT INTO behavior_features(behavior_id, frames, dims, data, checksum) VALUES (?, ?, ?, ?, ?)");
     auto pca = db_.prepare(
-        "INSERT INTO behavior_pca(behavior_id, dims, components, mean, basis, variances) "
-        "VALUES (?, ?, ?, ?, ?, ?)");
-    auto jvh = db_.prepare("INSERT INTO behavior_jvh(behavior_id, histogram) VALUES (?, ?)");
+        "INSERT INTO behavior_pca(behavior_id, dims, components, mean, basis, variances, checksum) "
+        "VALUES (?, ?, ?, ?, ?, ?, ?)");
+    auto jvh = db_.prepare("INSERT INTO behavior_jvh(behavior_id, histogram, checksum) VALUES (?, ?, ?)");
     if (!behavior) return behavior.take_error();
     if (!features) return features.take_error();
     if (!pca) return pca.take_error();
@@ -237,16 +79,21 @@ Expected<std::int64_t> Index::put_clip(const ClipRecord& record) {
           .bind(3, std::int64_t{b.end_frame}).bind(4, c.description);
       if (auto done = behavior->run(); !done) return done;
       const std::int64_t id = db_.last_insert_id();
+      const auto data = bytes_of(b.features.data(), b.features.size());
       features->bind(1, id).bind(2, std::int64_t{b.features.rows()})
           .bind(3, std::int64_t{b.features.cols()})
-          .bind_blob(4, bytes_of(b.features.data(), b.features.size()));
+          .bind_blob(4, data)
+          .bind(5, features_checksum(b.features.rows(), b.features.cols(), data));
       if (auto done = features->run(); !done) return done;
+      const auto mean = bytes_of(b.pca.mean.data(), b.pca.mean.size());
+      const auto basis = bytes_of(b.pca.basis.data(), b.pca.basis.size());
+      const auto variances = bytes_of(b.pca.variances.data(), b.pca.variances.size());
       pca->bind(1, id).bind(2, std::int64_t{b.pca.dims()}).bind(3, std::int64_t{b.pca.components()})
-          .bind_blob(4, bytes_of(b.pca.mean.data(), b.pca.mean.size()))
-          .bind_blob(5, bytes_of(b.pca.basis.data(), b.pca.basis.size()))
-          .bind_blob(6, bytes_of(b.pca.variances.data(), b.pca.variances.size()));
+          .bind_blob(4, mean).bind_blob(5, basis).bind_blob(6, variances)
+          .bind(7, pca_checksum(b.pca.dims(), b.pca.components(), mean, basis, variances));
       if (auto done = pca->run(); !done) return done;
-      jvh->bind(1, id).bind_blob(2, bytes_of(b.velocity_histogram.data(), b.velocity_histogram.size()));
+      const auto histogram = bytes_of(b.velocity_histogram.data(), b.velocity_histogram.size());
+      jvh->bind(1, id).bind_blob(2, histogram).bind(3, jvh_checksum(histogram));
       if (auto done = jvh->run(); !done) return done;
     }
     return ok();
@@ -263,6 +110,7 @@ Status Index::remove_clip(const std::string& path) {
 }
 
 Expected<std::vector<ClipEntry>> Index::clips() const {
+  const std::string file = path().string();  // RowRef points into it
   auto query = db_.prepare(
       "SELECT c.id, c.path, c.content_hash, c.format, c.fps, c.frames, s.name, c.subject, "
       "c.description FROM clips c JOIN skeletons s ON s.id = c.skeleton_id ORDER BY c.id");
@@ -272,15 +120,17 @@ Expected<std::vector<ClipEntry>> Index::clips() const {
     auto row = query->step();
     if (!row) return row.take_error();
     if (!*row) break;
-    out.push_back(ClipEntry{query->column_int(0), query->column_text(1), query->column_text(2),
-                            query->column_text(3), query->column_double(4),
-                            static_cast<int>(query->column_int(5)), query->column_text(6),
-                            query->column_text(7), query->column_text(8)});
+    RowReader r(*query, RowRef{file, "clips", query->column_int(0)});
+    ClipEntry clip{r.integer(0, "id"), r.text(1), r.text(2), r.text(3), clip_fps(r, 4),
+                   static_cast<int>(r.integer(5, "frames", 0, INT_MAX)), r.text(6), r.text(7), r.text(8)};
+    if (r.error) return *r.error;
+    out.push_back(std::move(clip));
   }
   return out;
 }
 
 Expected<std::vector<BehaviorEntry>> Index::behaviors() const {
+  const std::string file = path().string();  // RowRef points into it
   auto query = db_.prepare(
       "SELECT b.id, b.clip_id, c.path, b.start_frame, b.end_frame, c.fps, b.description, "
       "c.skeleton_id FROM behaviors b JOIN clips c ON c.id = b.clip_id ORDER BY b.id");
@@ -290,53 +140,68 @@ Expected<std::vector<BehaviorEntry>> Index::behaviors() const {
     auto row = query->step();
     if (!row) return row.take_error();
     if (!*row) break;
-    out.push_back(BehaviorEntry{query->column_int(0), query->column_int(1), query->column_text(2),
-                                static_cast<int>(query->column_int(3)),
-                                static_cast<int>(query->column_int(4)), query->column_double(5),
-                                query->column_text(6),
-                                query->column_int(7)});
+    RowReader r(*query, RowRef{file, "behaviors", query->column_int(0)});
+    BehaviorEntry entry{r.integer(0, "id"), r.integer(1, "clip_id"), r.text(2),
+                        static_cast<int>(r.integer(3, "start_frame", 0, INT_MAX - 1)),
+                        static_cast<int>(r.integer(4, "end_frame", 1, INT_MAX)), 0.0, r.text(6),
+                        r.integer(7, "skeleton_id")};
+    if (!r.error && entry.end_frame <= entry.start_frame) r.fail("end_frame", "not after start_frame");
+    if (r.error) return *r.error;
+    RowReader clip(*query, RowRef{file, "clips", entry.clip_id});
+    entry.fps = clip_fps(clip, 5);
+    if (clip.error) return *clip.error;
+    out.push_back(std::move(entry));
   }
   return out;
 }
 
 Expected<BehaviorData> Index::behavior_data(std::int64_t behavior_id) const {
+  // LEFT JOINs, so that a behaviour missing one of its rows is named, not "no such id".
   auto query = db_.prepare(
-      "SELECT b.start_frame, b.end_frame, f.frames, f.dims, f.data, p.dims, p.components, "
-      "p.mean, p.basis, p.variances, j.histogram FROM behaviors b "
-      "JOIN behavior_features f ON f.behavior_id = b.id "
-      "JOIN behavior_pca p ON p.behavior_id = b.id "
-      "JOIN behavior_jvh j ON j.behavior_id = b.id WHERE b.id = ?");
+      "SELECT b.start_frame, b.end_frame, f.behavior_id, f.frames, f.dims, f.data, f.checksum, "
+      "p.behavior_id, p.dims, p.components, p.mean, p.basis, p.variances, p.checksum, "
+      "j.behavior_id, j.histogram, j.checksum FROM behaviors b "
+      "LEFT JOIN behavior_features f ON f.behavior_id = b.id "
+      "LEFT JOIN behavior_pca p ON p.behavior_id = b.id "
+      "LEFT JOIN behavior_jvh j ON j.behavior_id = b.id WHERE b.id = ?");
   if (!query) return query.take_error();
   query->bind(1, behavior_id);
   auto row = query->step();
   if (!row) return row.take_error();
   if (!*row) return make_error(ErrorKind::usage, "no behaviour with id {} in the index", behavior_id);
-  BehaviorData data;
-  data.start_frame = static_cast<int>(query->column_int(0));
-  data.end_frame = static_cast<int>(query->column_int(1));
-  const auto frames = query->column_int(2);
-  const auto dims = query->column_int(3);
-  const auto pca_dims = query->column_int(5);
-  const auto components = query->column_int(6);
-  const bool sane = frames >= 0 && dims > 0 && dims <= 4096 && pca_dims == dims &&
-                    components >= 0 && components <= dims;
-  if (!sane) {
-    return file_error(ErrorKind::bad_input, path().string(), "behaviour {} has corrupt shapes", behavior_id);
+  const std::string file = path().string();
+  for (const auto& [column, table] : {std::pair{2, "behavior_features"}, {7, "behavior_pca"}, {14, "behavior_jvh"}}) {
+    if (query->column_is_null(column)) {
+      return file_error(ErrorKind::bad_input, file,
+                        "corrupt index: behaviour {} has no row in {} (rebuild it with `import --rebuild`)",
+                        behavior_id, table);
+    }
   }
-  data.features.resize(frames, dims);
-  data.pca.mean.resize(dims);
-  data.pca.basis.resize(dims, components);
-  data.pca.variances.resize(components);
-  data.velocity_histogram.resize(dims);
-  const bool copied = copy_floats(query->column_blob(4), data.features.data(), data.features.size()) &&
-                      copy_floats(query->column_blob(7), data.pca.mean.data(), dims) &&
-                      copy_floats(query->column_blob(8), data.pca.basis.data(), data.pca.basis.size()) &&
-                      copy_floats(query->column_blob(9), data.pca.variances.data(), components) &&
-                      copy_floats(query->column_blob(10), data.velocity_histogram.data(), dims);
-  if (!copied) {
-    return file_error(ErrorKind::bad_input, path().string(), "behaviour {} has blobs of the wrong size", behavior_id);
-  }
-  return data;
+  BehaviorRow raw;
+  raw.id = behavior_id;
+  RowReader b(*query, RowRef{file, "behaviors", behavior_id});
+  raw.start_frame = b.integer(0, "start_frame");
+  raw.end_frame = b.integer(1, "end_frame");
+  if (b.error) return *b.error;
+  RowReader f(*query, RowRef{file, "behavior_features", behavior_id});
+  raw.frames = f.integer(3, "frames");
+  raw.dims = f.integer(4, "dims");
+  raw.features = f.blob(5, "data");
+  raw.features_checksum = f.integer(6, "checksum");
+  if (f.error) return *f.error;
+  RowReader p(*query, RowRef{file, "behavior_pca", behavior_id});
+  raw.pca_dims = p.integer(8, "dims");
+  raw.components = p.integer(9, "components");
+  raw.mean = p.blob(10, "mean");
+  raw.basis = p.blob(11, "basis");
+  raw.variances = p.blob(12, "variances");
+  raw.pca_checksum = p.integer(13, "checksum");
+  if (p.error) return *p.error;
+  RowReader j(*query, RowRef{file, "behavior_jvh", behavior_id});
+  raw.histogram = j.blob(15, "histogram");
+  raw.jvh_checksum = j.integer(16, "checksum");
+  if (j.error) return *j.error;
+  return decode_behavior(raw, file);
 }
 
 Expected<IndexStats> Index::stats() const {
@@ -373,6 +238,7 @@ Expected<std::optional<std::string>> Index::query_skeleton_json() const {
 }
 
 Expected<std::vector<SkeletonEntry>> Index::skeletons() const {
+  const std::string file = path().string();  // RowRef points into it
   auto query = db_.prepare(
       "SELECT s.id, s.name, s.definition, COUNT(b.id) FROM skeletons s "
       "JOIN clips c ON c.skeleton_id = s.id JOIN behaviors b ON b.clip_id = c.id "
@@ -383,8 +249,10 @@ Expected<std::vector<SkeletonEntry>> Index::skeletons() const {
     auto row = query->step();
     if (!row) return row.take_error();
     if (!*row) break;
-    out.push_back(SkeletonEntry{query->column_int(0), query->column_text(1), query->column_text(2),
-                                static_cast<int>(query->column_int(3))});
+    RowReader r(*query, RowRef{file, "skeletons", query->column_int(0)});
+    SkeletonEntry entry{r.integer(0, "id"), r.text(1), r.text(2), static_cast<int>(r.integer(3, "id", 0, INT_MAX))};
+    if (r.error) return *r.error;
+    out.push_back(std::move(entry));
   }
   return out;
 }

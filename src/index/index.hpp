@@ -24,7 +24,7 @@
 
 namespace ps {
 
-constexpr int kIndexSchemaVersion = 2;  // 2 added behavior_gplvm
+constexpr int kIndexSchemaVersion = 3;  // 2 added behavior_gplvm, 3 the checksums
 constexpr int kPcaComponentsStored = 10;
 
 struct ClipEntry {
@@ -85,9 +85,15 @@ struct IndexStats {
 
 class Index {
  public:
-  // read_write creates the file with the current schema if it does not exist. A file
-  // that is not an index, or one from a newer schema version, is an error.
+  // writable creates the file with the current schema if it does not exist, and
+  // migrates an older version. A file that is not an index, one from a newer schema
+  // version, one lacking a table or column, or (to a reader) one from an older version
+  // is an error. Readers never write: in a folder that cannot be written they open the
+  // file immutable (open_immutable) when it has no -wal, so no -shm is needed.
   static Expected<Index> open(const std::filesystem::path& path, bool writable);
+  // Read-only without locks or -shm/-wal files (SQLite's immutable=1): only for a file
+  // nothing writes while it is open.
+  static Expected<Index> open_immutable(const std::filesystem::path& path);
 
   double feature_fps() const { return feature_fps_; }
   const std::filesystem::path& path() const { return db_.path(); }
@@ -125,6 +131,7 @@ class Index {
   const sql::Database& database() const { return db_; }
 
  private:
+  static Expected<Index> finish_open(sql::Database db, bool writable);
   sql::Database db_;
   double feature_fps_ = 30.0;
 };

@@ -3,6 +3,7 @@
 #include <cstring>
 
 #include "index/index.hpp"
+#include "index/index_rows.hpp"
 
 namespace ps {
 
@@ -11,13 +12,6 @@ namespace {
 template <typename T>
 std::span<const std::byte> bytes_of(const T* data, std::size_t count) {
   return {reinterpret_cast<const std::byte*>(data), count * sizeof(T)};
-}
-
-template <typename T>
-bool copy_blob(std::span<const std::byte> blob, T* out, std::size_t count) {
-  if (blob.size() != count * sizeof(T)) return false;
-  if (count > 0) std::memcpy(out, blob.data(), blob.size());
-  return true;
 }
 
 Expected<bool> has_gplvm_table(const sql::Database& db) {
@@ -43,37 +37,32 @@ Expected<std::unordered_map<std::int64_t, GplvmParams>> Index::gplvm_models(
   if (!exists) return exists.take_error();
   if (!*exists) return out;
   auto query = db_.prepare(
-      "SELECT behavior_id, points, latent_dims, frames, latent, kernel, log_likelihood "
-      "FROM behavior_gplvm WHERE ?1 = '' OR settings = ?1");
+      "SELECT behavior_id, settings, points, latent_dims, frames, latent, kernel, log_likelihood, "
+      "checksum FROM behavior_gplvm WHERE ?1 = '' OR settings = ?1");
   if (!query) return query.take_error();
   query->bind(1, settings_key);
+  const std::string file = path().string();
   for (;;) {
     auto row = query->step();
     if (!row) return row.take_error();
     if (!*row) break;
     const std::int64_t id = query->column_int(0);
-    const auto points = query->column_int(1);
-    const auto q = query->column_int(2);
-    auto corrupt = [&](std::string_view why) {
-      return file_error(ErrorKind::bad_input, path().string(), "GP-LVM model of behaviour {} {}", id, why);
-    };
-    if (points < 2 || points > 100000 || q < 1 || q > 10) return corrupt("has corrupt shapes");
-    GplvmParams params;
-    std::vector<std::int32_t> frames(static_cast<std::size_t>(points));
-    params.latent.resize(points, q);
-    double kernel[4];
-    if (!copy_blob(query->column_blob(3), frames.data(), frames.size()) ||
-        !copy_blob(query->column_blob(4), params.latent.data(), static_cast<std::size_t>(params.latent.size())) ||
-        !copy_blob(query->column_blob(5), kernel, 4)) {
-      return corrupt("has blobs of the wrong size");
-    }
-    params.frames.assign(frames.begin(), frames.end());
-    params.rbf_variance = kernel[0];
-    params.inverse_width = kernel[1];
-    params.bias_variance = kernel[2];
-    params.noise_variance = kernel[3];
-    params.log_likelihood = query->column_double(6);
-    out.emplace(id, std::move(params));
+    RowReader r(*query, RowRef{file, "behavior_gplvm", id});
+    GplvmRow raw;
+    raw.id = id;
+    const std::string settings = r.text(1);
+    raw.settings = settings;
+    raw.points = r.integer(2, "points");
+    raw.latent_dims = r.integer(3, "latent_dims");
+    raw.frames = r.blob(4, "frames");
+    raw.latent = r.blob(5, "latent");
+    raw.kernel = r.blob(6, "kernel");
+    raw.log_likelihood = r.real(7, "log_likelihood");
+    raw.checksum = r.integer(8, "checksum");
+    if (r.error) return *r.error;
+    auto params = decode_gplvm(raw, file);
+    if (!params) return params.take_error();
+    out.emplace(id, std::move(*params));
   }
   return out;
 }
@@ -102,18 +91,22 @@ Status Index::put_gplvm(const std::vector<std::pair<std::int64_t, GplvmParams>>&
   return sql::transaction(db_, [&]() -> Status {
     auto insert = db_.prepare(
         "INSERT OR REPLACE INTO behavior_gplvm(behavior_id, settings, points, latent_dims, frames, "
-        "latent, kernel, log_likelihood) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+        "latent, kernel, log_likelihood, checksum) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
     if (!insert) return insert.take_error();
     for (const auto& [id, params] : models) {
       const std::vector<std::int32_t> frames(params.frames.begin(), params.frames.end());
       const double kernel[4] = {params.rbf_variance, params.inverse_width, params.bias_variance,
                                 params.noise_variance};
-      insert->bind(1, id).bind(2, settings_key).bind(3, static_cast<std::int64_t>(frames.size()))
+      const auto frame_bytes = bytes_of(frames.data(), frames.size());
+      const auto latent = bytes_of(params.latent.data(), static_cast<std::size_t>(params.latent.size()));
+      const auto kernel_bytes = bytes_of(kernel, 4);
+      const auto points = static_cast<std::int64_t>(frames.size());
+      insert->bind(1, id).bind(2, settings_key).bind(3, points)
           .bind(4, std::int64_t{params.latent_dims()})
-          .bind_blob(5, bytes_of(frames.data(), frames.size()))
-          .bind_blob(6, bytes_of(params.latent.data(), static_cast<std::size_t>(params.latent.size())))
-          .bind_blob(7, bytes_of(kernel, 4))
-          .bind(8, params.log_likelihood);
+          .bind_blob(5, frame_bytes).bind_blob(6, latent).bind_blob(7, kernel_bytes)
+          .bind(8, params.log_likelihood)
+          .bind(9, gplvm_checksum(settings_key, points, params.latent_dims(), frame_bytes, latent,
+                                  kernel_bytes, params.log_likelihood));
       if (auto done = insert->run(); !done) return done;
     }
     return ok();

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <cctype>
 #include <utility>
 
 namespace ps::sql {
@@ -13,11 +14,25 @@ ErrorKind kind_of(int code) {
     case SQLITE_FULL: case SQLITE_READONLY: case SQLITE_CANTOPEN: case SQLITE_IOERR:
     case SQLITE_PERM: case SQLITE_BUSY: case SQLITE_LOCKED: case SQLITE_NOLFS:
       return ErrorKind::io;
-    case SQLITE_NOTADB: case SQLITE_CORRUPT: case SQLITE_FORMAT:
+    case SQLITE_NOTADB: case SQLITE_CORRUPT: case SQLITE_FORMAT: case SQLITE_ERROR:
+    case SQLITE_MISMATCH: case SQLITE_CONSTRAINT: case SQLITE_TOOBIG: case SQLITE_SCHEMA:
       return ErrorKind::bad_input;
     default:
       return ErrorKind::internal;
   }
+}
+
+// A file: URI for the path, for URI parameters (immutable=1).
+std::string file_uri(const std::filesystem::path& path, std::string_view parameters) {
+  std::string uri = "file:";
+  for (const unsigned char c : std::filesystem::absolute(path).string()) {
+    if (std::isalnum(c) != 0 || std::string_view("/-._~").find(static_cast<char>(c)) != std::string_view::npos) {
+      uri += static_cast<char>(c);
+    } else {
+      uri += fmt::format("%{:02X}", c);
+    }
+  }
+  return uri + "?" + std::string(parameters);
 }
 
 }  // namespace
@@ -34,10 +49,13 @@ Error Database::error(std::string_view what) const {
 Expected<Database> Database::open(const std::filesystem::path& path, Mode mode) {
   Database db;
   db.path_ = path;
-  const int flags = mode == Mode::read_only  ? SQLITE_OPEN_READONLY
+  const int flags = mode == Mode::read_only || mode == Mode::immutable ? SQLITE_OPEN_READONLY
                     : mode == Mode::read_write ? SQLITE_OPEN_READWRITE
                                                : SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
-  const int rc = sqlite3_open_v2(path.c_str(), &db.db_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
+  const std::string name = mode == Mode::immutable ? file_uri(path, "immutable=1") : path.string();
+  const int rc = sqlite3_open_v2(name.c_str(), &db.db_,
+                                 flags | SQLITE_OPEN_NOMUTEX | (mode == Mode::immutable ? SQLITE_OPEN_URI : 0),
+                                 nullptr);
   if (rc != SQLITE_OK) {
     Error failure = db.error("cannot open the index");
     if (db.db_ == nullptr) failure.kind = ErrorKind::io;
@@ -171,6 +189,15 @@ std::span<const std::byte> Statement::column_blob(int column) const {
 }
 bool Statement::column_is_null(int column) const {
   return sqlite3_column_type(statement_, column) == SQLITE_NULL;
+}
+Statement::Type Statement::column_type(int column) const {
+  switch (sqlite3_column_type(statement_, column)) {
+    case SQLITE_INTEGER: return Type::integer;
+    case SQLITE_FLOAT: return Type::real;
+    case SQLITE_TEXT: return Type::text;
+    case SQLITE_BLOB: return Type::blob;
+    default: return Type::null;
+  }
 }
 
 }  // namespace ps::sql

@@ -1,6 +1,8 @@
 // A thin RAII layer over SQLite's C API that turns its failures into ps::Error:
 // SQLITE_FULL, READONLY, CANTOPEN, IOERR and PERM are I/O errors; NOTADB and CORRUPT
-// mean the file is not a usable index (bad input).
+// mean the file is not a usable index (bad input), and so do SQL errors (a missing
+// table or column, a mismatched type, a broken constraint): this program's statements
+// are fixed, so on an opened index they mean the file is not as it wrote it.
 #pragma once
 
 #include <cstdint>
@@ -44,6 +46,8 @@ class Statement {
   std::string column_text(int column) const;
   std::span<const std::byte> column_blob(int column) const;
   bool column_is_null(int column) const;
+  enum class Type { integer, real, text, blob, null };
+  Type column_type(int column) const;
 
  private:
   friend class Database;
@@ -57,8 +61,10 @@ class Database {
  public:
   // read_write opens an existing file only. Readers use it too (with PRAGMA
   // query_only): after a writer crashed, a strictly read-only connection cannot
-  // recover the WAL and fails until some writer opens the file.
-  enum class Mode { read_only, read_write, read_write_create };
+  // recover the WAL and fails until some writer opens the file. immutable opens it
+  // read-only without locks or a -shm file (SQLite's immutable=1): only for a file
+  // nothing can write, e.g. in a folder that is not writable, with no -wal.
+  enum class Mode { read_only, read_write, read_write_create, immutable };
 
   static Expected<Database> open(const std::filesystem::path& path, Mode mode);
   Database() = default;

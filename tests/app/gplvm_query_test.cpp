@@ -1,8 +1,8 @@
 // GP-LVM end to end on real data: `import --gplvm` trains one model per behaviour
 // and stores it, a second import trains none, a changed clip only its own; every
 // sampled behaviour queried by example ranks itself first under sm-gplvm and
-// dspm-gplvm; an index without models, or an old (version 1) index, says to
-// re-import with --gplvm.
+// dspm-gplvm; an index without models, or an old (version 1) index once migrated,
+// says to re-import with --gplvm.
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -145,7 +145,20 @@ TEST_F(GplvmQueryTest, IndexWithoutModelsSaysReimportWithGplvm) {
     ASSERT_TRUE(db->exec("PRAGMA user_version = 1"));
     ASSERT_TRUE(db->close());
   }
-  const LoadedIndex index = load(old_db);  // still readable
+  // Readers refuse an older version (it has no checksums), naming the import that
+  // migrates it; an import without --gplvm migrates it to the current version.
+  const CliRun refused = run("behaviors --db " + old_db.string());
+  EXPECT_EQ(refused.status, 5) << refused.err;
+  EXPECT_NE(refused.err.find("older puppetsearch"), std::string::npos) << refused.err;
+  {
+    ImportSettings migrate;
+    migrate.inputs = {dir_ / "clips"};
+    migrate.db = old_db;
+    const auto report = run_import(migrate, nullptr);
+    ASSERT_TRUE(report) << report.error().describe();
+    EXPECT_EQ(report->imported, 0);
+  }
+  const LoadedIndex index = load(old_db);  // readable, without models
   EXPECT_EQ(index.set->missing_gplvm(), index.set->size());
   const auto& b = index.behaviors.front();
   const auto features = example_features(index, b.clip, std::pair{b.start_frame, b.end_frame});
@@ -165,7 +178,7 @@ TEST_F(GplvmQueryTest, IndexWithoutModelsSaysReimportWithGplvm) {
     EXPECT_EQ(cli.status, 5);
     EXPECT_NE(cli.err.find("re-import with --gplvm"), std::string::npos) << cli.err;
   }
-  // Opening it for writing migrates it to version 2; --gplvm then fills in the models.
+  // --gplvm then fills in the models.
   ImportSettings settings;
   settings.inputs = {dir_ / "clips"};
   settings.db = old_db;
