@@ -35,6 +35,9 @@ struct ImportSettings {
   GplvmSettings gplvm_settings;
   // Called after each batch of models is stored: done, total, seconds since the start.
   std::function<void(int, int, double)> gplvm_progress;
+  // Called once when another import holds the index's lock (index/index_lock.hpp),
+  // before this one waits for it.
+  std::function<void()> waiting;
 };
 
 struct ImportProgress {

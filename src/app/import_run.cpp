@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "app/import.hpp"
+#include "index/index_lock.hpp"
 
 namespace ps {
 
@@ -70,6 +71,9 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
     descriptions = std::move(*read);
   }
   if (auto valid = settings.segmentation.validate(); !valid) return valid.take_error();
+  // Held until the end, across the rebuild's rename: one import of an index at a time.
+  auto lock = IndexLock::acquire(settings.db, settings.waiting);
+  if (!lock) return lock.take_error();
 
   // --rebuild writes a fresh file beside the old one and renames it over only when
   // complete; otherwise the existing index is updated in place, clip by clip.

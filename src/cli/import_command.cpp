@@ -129,6 +129,10 @@ Run add_import_command(CLI::App& app) {
         std::fprintf(stderr, "[GP-LVM %d/%d] %.1f s\n", done, total, elapsed_s);
       }
     };
+    settings.waiting = [&] {
+      std::fprintf(stderr, "puppetsearch: another import of %s is running; waiting for it to finish\n",
+                   settings.db.string().c_str());
+    };
     auto result = run_import(settings, progress);
     if (tty) std::fprintf(stderr, "\n");
     if (!result) return report(result.error());
