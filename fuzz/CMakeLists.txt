@@ -19,3 +19,9 @@ target_include_directories(fuzz_frames PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(fuzz_frames PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(fuzz_frames PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_frames PRIVATE ps_device puppetsearch_warnings)
+
+# The index's row decoding (src/index/index_rows.hpp): fuzz_index_rows.
+add_executable(fuzz_index_rows fuzz_index_rows.cpp)
+target_compile_options(fuzz_index_rows PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(fuzz_index_rows PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_index_rows PRIVATE ps_index puppetsearch_warnings)
