@@ -5,7 +5,9 @@
 //
 // WAL mode with a busy timeout, so readers work while an import writes; the schema
 // version lives in PRAGMA user_version. Each clip is written in one transaction, so a
-// crash leaves every clip either whole or absent.
+// crash leaves every clip either whole or absent. Every value read is checked
+// (index_rows.hpp, with the rows' checksums); anything amiss is bad input naming
+// where. Imports take turns through index_lock.hpp.
 #pragma once
 
 #include <cstdint>

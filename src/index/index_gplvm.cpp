@@ -1,5 +1,5 @@
-// The index's GP-LVM models (table behavior_gplvm, schema version 2): stored,
-// listed by what still needs training, and loaded.
+// The index's GP-LVM models (table behavior_gplvm, schema version 2; checksums since
+// 3): stored, listed by what still needs training, and loaded (checked in index_rows).
 #include <cstring>
 
 #include "index/index.hpp"
