@@ -97,7 +97,21 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
   return loaded;
 }
 
+Status check_query_duration(double seconds, const std::string& source, std::string_view what) {
+  if (!(seconds <= kMaxQuerySeconds)) {  // NaN too
+    return file_error(ErrorKind::bad_input, source, "the {} lasts {:.1f} s; a query may last at most {:.0f} s (cut it shorter)",
+                      what, seconds, kMaxQuerySeconds);
+  }
+  return ok();
+}
+
+Status check_query_duration(const Take& take) {
+  if (take.times_s.empty()) return ok();  // too short is the take check's to say
+  return check_query_duration(take.times_s.back() - take.times_s.front(), take.source, "take");
+}
+
 Expected<FeatureMatrix> take_features(const LoadedIndex& index, const Take& take) {
+  if (auto fits = check_query_duration(take); !fits) return fits.take_error();
   auto skeleton = index.take_skeleton();
   if (!skeleton) return skeleton.take_error();
   return (*skeleton)->take_features(take, index.feature_fps, kMinQuerySeconds);
@@ -135,6 +149,7 @@ Expected<FeatureMatrix> example_features(const LoadedIndex& index, const std::fi
                       "the example lasts {:.3f} s; a query needs at least {} s", source.duration_s(),
                       kMinQuerySeconds);
   }
+  if (auto fits = check_query_duration(source.duration_s(), path.string(), "example"); !fits) return fits.take_error();
   if (mapping == nullptr && !index.stored_mappings.empty()) {
     const auto stored = index.stored_mappings.find(skeleton_json(*source.skeleton));
     if (stored != index.stored_mappings.end()) mapping = &stored->second;
@@ -184,6 +199,7 @@ Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const Featur
 
 Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, const Take& take,
                                                   bool one_skeleton, int threads) {
+  if (auto fits = check_query_duration(take); !fits) return fits.take_error();
   std::vector<RetrievalModel> models;
   if (one_skeleton || index.groups.size() <= 1) {
     auto features = take_features(index, take);
@@ -221,6 +237,7 @@ Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, cons
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const Take& take,
                                                const QuerySettings& settings) {
   if (auto valid = settings.validate(); !valid) return valid.take_error();
+  if (auto fits = check_query_duration(take); !fits) return fits.take_error();
   auto metric = make_metric(settings.method, settings.retrieval);
   if (!metric) return metric.take_error();
   // The ranking's threads get ready while the take becomes features (group_rank.hpp).

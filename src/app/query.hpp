@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "app/query_settings.hpp"
@@ -50,6 +51,12 @@ struct LoadedIndex {
   Expected<std::shared_ptr<const QuerySkeleton>> take_skeleton() const;
 };
 Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings);
+
+// Bad input naming `source` when a query (`what`: "take", "example") of `seconds` is
+// longer than kMaxQuerySeconds: checked before any resampling.
+Status check_query_duration(double seconds, const std::string& source, std::string_view what);
+// The same for a take (its first to last sample).
+Status check_query_duration(const Take& take);
 
 // Query features (frames x 42 at the index's rate) of a take retargeted onto the
 // query skeleton (at least kMinQuerySeconds long).

@@ -1,6 +1,8 @@
 #include "app/query_settings.hpp"
 
 #include <algorithm>
+#include <cstdint>
+#include <string_view>
 
 #include "app/query.hpp"
 #include "index/index.hpp"
@@ -41,26 +43,44 @@ std::vector<std::string> answerable_methods(const LoadedIndex& index) {
   return out;
 }
 
+namespace {
+
+// Each field's own type only: nlohmann's conversions would turn 1e300 into an int
+// (undefined) or 1.5 into true.
+Error bad_type(const char* field, const char* wanted, const nlohmann::json& value) {
+  return make_error(ErrorKind::usage, "bad query option \"{}\": must be {}, not {}", field, wanted,
+                    value.type_name());
+}
+
+}  // namespace
+
 Expected<QuerySettings> query_settings_from_json(const nlohmann::json& body) {
   QuerySettings settings;
-  const char* field = "";
-  try {
-    field = "method";
-    settings.method = body.value(field, settings.method);
-    field = "jvh";
-    settings.jvh = body.value(field, settings.jvh);
-    field = "top";
-    settings.top = body.value(field, settings.top);
-    field = "one_skeleton";
-    settings.one_skeleton = body.value(field, settings.one_skeleton);
-    field = "limbs";
-    if (body.contains(field)) {
-      auto limbs = LimbChoice::parse(body[field].get<std::string>());
+  if (!body.is_object()) return make_error(ErrorKind::usage, "the query options must be a JSON object");
+  for (const char* field : {"method", "limbs"}) {
+    const auto it = body.find(field);
+    if (it == body.end()) continue;
+    if (!it->is_string()) return bad_type(field, "a string", *it);
+    if (std::string_view(field) == "method") {
+      settings.method = it->get<std::string>();
+    } else {
+      auto limbs = LimbChoice::parse(it->get_ref<const std::string&>());
       if (!limbs) return limbs.take_error();
       settings.limbs = std::move(*limbs);
     }
-  } catch (const nlohmann::json::exception& e) {
-    return make_error(ErrorKind::usage, "bad query option \"{}\": {}", field, e.what());
+  }
+  for (const char* field : {"jvh", "one_skeleton"}) {
+    const auto it = body.find(field);
+    if (it == body.end()) continue;
+    if (!it->is_boolean()) return bad_type(field, "true or false", *it);
+    (std::string_view(field) == "jvh" ? settings.jvh : settings.one_skeleton) = it->get<bool>();
+  }
+  if (const auto it = body.find("top"); it != body.end()) {
+    if (!it->is_number_integer()) return bad_type("top", "a whole number", *it);
+    const bool fits = it->is_number_unsigned() ? it->get<std::uint64_t>() <= static_cast<std::uint64_t>(kMaxTop)
+                                               : it->get<std::int64_t>() >= 1 && it->get<std::int64_t>() <= kMaxTop;
+    if (!fits) return make_error(ErrorKind::usage, "top must be between 1 and {}, got {}", kMaxTop, it->dump());
+    settings.top = static_cast<int>(it->get<std::int64_t>());
   }
   if (auto valid = settings.validate(); !valid) return valid.take_error();
   return settings;

@@ -18,6 +18,10 @@ struct LoadedIndex;
 
 // The shortest query that is worth ranking.
 constexpr double kMinQuerySeconds = 0.25;
+// The longest query (a take or an example clip): far above any performance, and it
+// bounds a query's time and memory (a take of two samples 17,000 s apart would
+// otherwise be resampled into half a million frames).
+constexpr double kMaxQuerySeconds = 120.0;
 // The most matches one query returns.
 constexpr int kMaxTop = 100000;
 

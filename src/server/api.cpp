@@ -10,6 +10,7 @@
 #include "app/export.hpp"
 #include "app/query_json.hpp"
 #include "app/query_settings.hpp"
+#include "server/body.hpp"
 #include "io/bvh.hpp"
 #include "io/motion_file.hpp"
 #include "retrieval/settings.hpp"
@@ -43,23 +44,6 @@ json bones() {
   return out;
 }
 
-Expected<json> parse_body(const httplib::Request& req) {
-  try {
-    json body = json::parse(req.body);
-    if (!body.is_object()) return make_error(ErrorKind::usage, "the request body must be a JSON object");
-    return body;
-  } catch (const json::exception& e) {
-    return make_error(ErrorKind::usage, "the request body is not JSON: {}", e.what());
-  }
-}
-
-Expected<Take> body_take(const json& body) {
-  if (!body.contains("take") || !body["take"].is_string()) {
-    return make_error(ErrorKind::usage, "the body needs \"take\": the text of a take file");
-  }
-  return parse_take(body["take"].get<std::string>(), body.value("name", std::string("upload.take.csv")));
-}
-
 // Retargeted onto each skeleton group's skeleton (s.poser's is only for drawing);
 // settings validated against the index as every query's are (app/query_settings.hpp).
 Expected<std::vector<QueryHit>> query_take(WebServer::State& s, const Take& take,
@@ -86,31 +70,6 @@ json frame_json(const WebServer::State& s, const PuppetFrame& frame) {
           {"angles", angles}, {"torso", {q.w(), q.x(), q.y(), q.z()}}, {"joints", joints}};
 }
 
-Expected<PuppetPose> pose_from_json(const json& item) {
-  PuppetPose pose;
-  try {
-    const auto& angles = item.at("angles");
-    if (!angles.is_array() || angles.size() != kPuppetAngleCount) {
-      return make_error(ErrorKind::usage, "a frame needs {} angles", kPuppetAngleCount);
-    }
-    for (int a = 0; a < kPuppetAngleCount; ++a) puppet_angle(pose, a) = angles[a].get<double>();
-    if (item.contains("torso")) {
-      const auto& q = item["torso"];
-      pose.torso = Quat(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>(),
-                        q.at(3).get<double>());
-    }
-  } catch (const json::exception& e) {
-    return make_error(ErrorKind::usage, "bad frame: {}", e.what());
-  }
-  const double norm = pose.torso.norm();
-  if (!std::isfinite(norm) || norm < 1e-9) return make_error(ErrorKind::usage, "the torso quaternion is zero");
-  pose.torso.normalize();
-  for (int a = 0; a < kPuppetAngleCount; ++a) {
-    if (!std::isfinite(puppet_angle(pose, a))) return make_error(ErrorKind::usage, "an angle is not finite");
-  }
-  return pose;
-}
-
 // The attached puppet's session for the page's status line.
 json device_json(const WebServer::State& s) {
   if (!s.device) return {{"attached", false}, {"state", "none"}, {"message", "no device (serve --device PORT --calib FILE)"}};
@@ -135,7 +94,7 @@ json device_json(const WebServer::State& s) {
 template <class F>
 httplib::Server::Handler with_body(WebServer::State& s, F handler) {
   return [&s, handler](const httplib::Request& req, httplib::Response& res) {
-    auto body = parse_body(req);
+    auto body = parse_json_body(req.body);
     if (!body) return send_error(res, body.error());
     handler(s, *body, res);
   };
@@ -162,7 +121,7 @@ void register_api(WebServer::State& state) {
   http.Get("/api/device", [&s](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
     // The name and message carry the device's own bytes: never let them break the JSON.
-    res.set_content(device_json(s).dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+    res.set_content(dump_json(device_json(s)), "application/json");
   });
 
   http.Get("/api/behaviors", [&s](const httplib::Request&, httplib::Response& res) {
@@ -188,7 +147,7 @@ void register_api(WebServer::State& state) {
       if (!data) return send_error(res, data.error());
       std::string text = joints_json(data->features, s.loaded.feature_fps);
       text.pop_back();  // '}': the behaviour goes in too
-      text += ",\"behavior\":" + behavior_json(*behavior).dump() + "}";
+      text += ",\"behavior\":" + dump_json(behavior_json(*behavior)) + "}";
       body = std::make_shared<const std::string>(std::move(text));
       std::lock_guard lock(s.index_mutex);
       if (s.previews.size() >= kPreviewCacheSize) s.previews.erase(s.previews.begin());
@@ -235,17 +194,10 @@ void register_api(WebServer::State& state) {
   }));
 
   http.Post("/api/live/frames", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
-    if (!body.contains("frames") || !body["frames"].is_array() || body["frames"].size() > 1000) {
-      return send_error(res, 400, "the body needs \"frames\": up to 1000 {angles, torso} objects");
-    }
-    std::vector<PuppetPose> poses;
-    for (const auto& item : body["frames"]) {
-      auto pose = pose_from_json(item);
-      if (!pose) return send_error(res, pose.error());
-      poses.push_back(*pose);
-    }
+    auto poses = body_frames(body);
+    if (!poses) return send_error(res, poses.error());
     std::uint64_t seq = 0;
-    for (const auto& pose : poses) seq = st.hub.push(PuppetFrame{0, host_now_s(), "virtual", pose});
+    for (const auto& pose : *poses) seq = st.hub.push(PuppetFrame{0, host_now_s(), "virtual", pose});
     send_json(res, {{"seq", seq}, {"t", host_now_s()}});
   }));
 
@@ -270,14 +222,9 @@ void register_api(WebServer::State& state) {
     const auto started = std::chrono::steady_clock::now();
     auto settings = query_settings_from_json(body);
     if (!settings) return send_error(res, settings.error());
-    double from_s = 0, to_s = 0;
-    try {
-      to_s = body.value("to_s", host_now_s());
-      from_s = body.contains("from_s") ? body["from_s"].get<double>() : to_s - body.value("seconds", 3.0);
-    } catch (const json::exception& e) {
-      return send_error(res, 400, std::string("bad time range: ") + e.what());
-    }
-    auto take = take_from_frames(st.hub.between(from_s, to_s));
+    auto range = body_time_range(body, host_now_s());
+    if (!range) return send_error(res, range.error());
+    auto take = take_from_frames(st.hub.between(range->from_s, range->to_s));
     if (!take) return send_error(res, take.error());
     auto hits = query_take(st, *take, *settings);
     if (!hits) return send_error(res, hits.error());
@@ -300,7 +247,7 @@ void register_api(WebServer::State& state) {
       }
       std::string out;
       for (const auto& frame : frames) {
-        out += "event: frame\ndata: " + frame_json(s, frame).dump() + "\n\n";
+        out += "event: frame\ndata: " + dump_json(frame_json(s, frame)) + "\n\n";
         *last = frame.seq;
       }
       if (out.empty()) out = ": idle\n\n";
@@ -310,7 +257,7 @@ void register_api(WebServer::State& state) {
 }
 
 void send_json(httplib::Response& response, const json& body) {
-  response.set_content(body.dump(), "application/json");
+  response.set_content(dump_json(body), "application/json");
 }
 
 void send_error(httplib::Response& response, int status, const std::string& message) {
