@@ -236,6 +236,12 @@ void register_api(WebServer::State& state) {
 
   // Server-sent events: one "frame" event per live frame, from the newest one on.
   http.Get("/api/live/stream", [&s](const httplib::Request&, httplib::Response& res) {
+    // Each stream holds a worker for as long as it is open.
+    if (s.streams.fetch_add(1) >= s.options.limits.max_streams) {
+      s.streams.fetch_sub(1);
+      return send_error(res, 503, fmt::format("already {} live streams open (the most served at once); close "
+                                              "another page first", s.options.limits.max_streams));
+    }
     auto last = std::make_shared<std::uint64_t>(0);
     if (const auto latest = s.hub.latest()) *last = latest->seq - 1;
     res.set_header("Cache-Control", "no-cache");
@@ -252,7 +258,7 @@ void register_api(WebServer::State& state) {
       }
       if (out.empty()) out = ": idle\n\n";
       return sink.write(out.data(), out.size());
-    });
+    }, [&s](bool) { s.streams.fetch_sub(1); });
   });
 }
 

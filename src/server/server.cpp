@@ -36,6 +36,7 @@ bool starts_with(const std::string& text, std::string_view prefix) {
 // Every request: the Host header first (DNS rebinding), then for POST the origin,
 // the body's type and the token. Returns true when the request was refused.
 bool refuse(WebServer::State& s, const httplib::Request& req, httplib::Response& res) {
+  GuardedServer::request_started();
   if (!host_header_allowed(req.get_header_value("Host"), s.host_names, s.port)) {
     send_error(res, 403, "this server answers only to its own host name (localhost)");
     return true;
@@ -210,6 +211,7 @@ Status WebServer::bind() {
     s.port = s.options.port;
   }
   if (s.port == 0) return bind_error(s.options.host, s.options.port);
+  s.http.raise_backlog();
   return ok();
 }
 

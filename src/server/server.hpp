@@ -16,6 +16,7 @@
 
 #include "core/error.hpp"
 #include "device/device_session.hpp"
+#include "server/limits.hpp"
 #include "server/live.hpp"
 
 namespace ps::server {
@@ -28,6 +29,7 @@ struct ServeOptions {
   std::size_t max_upload_bytes = std::size_t{16} << 20;  // request bodies, 413 above
   std::string token;                 // empty: a random one
   double live_rate_hz = 60.0;        // take playback rate into the live view
+  ConnectionLimits limits;           // connections, time-outs, live streams (limits.hpp)
 };
 
 constexpr const char* kTokenHeader = "X-Puppetsearch-Token";

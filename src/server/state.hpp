@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -15,6 +16,7 @@
 #include "features/body_features.hpp"
 #include "index/index.hpp"
 #include "puppet/retarget.hpp"
+#include "server/connections.hpp"
 #include "server/live.hpp"
 #include "server/server.hpp"
 
@@ -39,8 +41,9 @@ struct WebServer::State {
   ServeOptions options;
   std::filesystem::path static_root;  // canonical
   std::vector<std::string> host_names;
-  httplib::Server http;
+  GuardedServer http;
   int port = 0;
+  std::atomic<std::size_t> streams{0};  // open GET /api/live/stream answers
 
   std::mutex index_mutex;  // the SQLite handle and the preview cache
   Index index;
@@ -55,7 +58,7 @@ struct WebServer::State {
   std::string device_port;
 
   State(ServeOptions o, Index i, LoadedIndex l, PoseToJoints p)
-      : options(std::move(o)), index(std::move(i)), loaded(std::move(l)), poser(std::move(p)) {}
+      : options(std::move(o)), http(options.limits), index(std::move(i)), loaded(std::move(l)), poser(std::move(p)) {}
 };
 
 // The handlers of docs/api.md, registered on state.http.
