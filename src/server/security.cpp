@@ -17,6 +17,14 @@ bool equal_nocase(std::string_view a, std::string_view b) {
          });
 }
 
+// Compares without stopping at the first difference (the key is a secret).
+bool same_secret(std::string_view a, std::string_view b) {
+  if (a.size() != b.size() || a.empty()) return false;
+  unsigned char diff = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+  return diff == 0;
+}
+
 }  // namespace
 
 std::vector<std::string> allowed_host_names(const std::string& bind_host) {
@@ -85,6 +93,36 @@ std::string make_token() {
   std::string token;
   for (int i = 0; i < 4; ++i) token += fmt::format("{:08x}", device());
   return token;
+}
+
+bool is_loopback_address(std::string_view address) {
+  if (address == "localhost" || address == "::1" || address == "[::1]") return true;
+  constexpr std::string_view mapped = "::ffff:";
+  if (address.substr(0, mapped.size()) == mapped) address.remove_prefix(mapped.size());
+  return address.substr(0, 4) == "127.";
+}
+
+Access remote_access(std::string_view peer_address, bool beyond_loopback, std::string_view cookie_header,
+                     std::string_view query_key, std::string_view key) {
+  if (!beyond_loopback || is_loopback_address(peer_address)) return Access::allowed;
+  // Cookie: a=1; ps_key=...; b=2
+  std::size_t begin = 0;
+  while (begin < cookie_header.size()) {
+    auto end = cookie_header.find(';', begin);
+    if (end == std::string_view::npos) end = cookie_header.size();
+    auto pair = cookie_header.substr(begin, end - begin);
+    while (!pair.empty() && pair.front() == ' ') pair.remove_prefix(1);
+    const auto eq = pair.find('=');
+    if (eq != std::string_view::npos && pair.substr(0, eq) == kKeyCookie && same_secret(pair.substr(eq + 1), key)) {
+      return Access::allowed;
+    }
+    begin = end + 1;
+  }
+  return same_secret(query_key, key) ? Access::key_given : Access::refused;
+}
+
+std::string key_cookie(std::string_view key) {
+  return fmt::format("{}={}; HttpOnly; SameSite=Strict; Path=/", kKeyCookie, key);
 }
 
 }  // namespace ps::server

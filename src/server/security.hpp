@@ -31,7 +31,21 @@ bool origin_allowed(std::string_view origin, const std::vector<std::string>& nam
 std::optional<std::filesystem::path> static_file_path(const std::filesystem::path& root,
                                                       std::string_view url_path);
 
-// A fresh random token, 32 hex digits.
+// A fresh random token, 32 hex digits (also the access key of a non-loopback server).
 std::string make_token();
+
+// An address (numeric, as the peer's) on the loopback interface: 127.0.0.0/8, ::1,
+// or ::ffff:127.x.x.x. A bind host of a name other than "localhost" counts as not.
+bool is_loopback_address(std::string_view address);
+
+// Listening beyond loopback, a client on another machine must present the access key
+// (which it cannot read from the page): once as "?key=KEY" in a URL, which answers
+// with an HttpOnly cookie, afterwards as that cookie. Loopback peers need no key.
+constexpr const char* kKeyCookie = "ps_key";
+enum class Access { allowed, key_given, refused };
+Access remote_access(std::string_view peer_address, bool beyond_loopback, std::string_view cookie_header,
+                     std::string_view query_key, std::string_view key);
+// The Set-Cookie value that key_given answers with.
+std::string key_cookie(std::string_view key);
 
 }  // namespace ps::server

@@ -37,7 +37,25 @@ bool starts_with(const std::string& text, std::string_view prefix) {
 // the body's type and the token. Returns true when the request was refused.
 bool refuse(WebServer::State& s, const httplib::Request& req, httplib::Response& res) {
   GuardedServer::request_started();
-  if (!host_header_allowed(req.get_header_value("Host"), s.host_names, s.port)) {
+  // Beyond loopback, a client of another machine first shows the access key.
+  switch (remote_access(req.remote_addr, s.beyond_loopback, req.get_header_value("Cookie"),
+                        req.get_param_value("key"), s.options.access_key)) {
+    case Access::refused:
+      send_error(res, 401, "this server listens beyond loopback: open the URL with ?key=... that "
+                           "`puppetsearch serve` printed");
+      return true;
+    case Access::key_given:
+      res.set_header("Set-Cookie", key_cookie(s.options.access_key));
+      res.set_redirect("/");
+      return true;
+    case Access::allowed:
+      break;
+  }
+  // A remote client with the key names this machine as it knows it; loopback ones must
+  // name it localhost (DNS rebinding: a foreign page has neither the key nor the name).
+  const bool remote = s.beyond_loopback && !is_loopback_address(req.remote_addr);
+  const auto host = req.get_header_value("Host");
+  if (!remote && !host_header_allowed(host, s.host_names, s.port)) {
     send_error(res, 403, "this server answers only to its own host name (localhost)");
     return true;
   }
@@ -46,7 +64,8 @@ bool refuse(WebServer::State& s, const httplib::Request& req, httplib::Response&
     send_error(res, 405, "only GET and POST are served");
     return true;
   }
-  if (!origin_allowed(req.get_header_value("Origin"), s.host_names, s.port)) {
+  const auto origin = req.get_header_value("Origin");
+  if (remote ? origin != "http://" + host : !origin_allowed(origin, s.host_names, s.port)) {
     send_error(res, 403, "POST requests must come from the page's own origin");
     return true;
   }
@@ -164,6 +183,8 @@ void WebServer::attach_device(SessionOptions options) {
 Expected<std::unique_ptr<WebServer>> WebServer::create(const ServeOptions& given) {
   ServeOptions options = given;
   if (options.token.empty()) options.token = make_token();
+  const bool beyond_loopback = !is_loopback_address(options.host);
+  if (beyond_loopback && options.access_key.empty()) options.access_key = make_token();
   std::error_code ec;
   const auto root = std::filesystem::canonical(options.static_dir, ec);
   if (ec || !std::filesystem::is_regular_file(root / "index.html")) {
@@ -180,6 +201,7 @@ Expected<std::unique_ptr<WebServer>> WebServer::create(const ServeOptions& given
                                        std::move(*poser));
   state->static_root = root;
   state->host_names = allowed_host_names(state->options.host);
+  state->beyond_loopback = beyond_loopback;
 
   State& s = *state;
   s.http.set_socket_options(listener_socket_options);
@@ -225,6 +247,8 @@ std::string WebServer::url() const {
 }
 
 const std::string& WebServer::token() const { return state_->options.token; }
+
+const std::string& WebServer::access_key() const { return state_->options.access_key; }
 
 LiveHub& WebServer::live() { return state_->hub; }
 

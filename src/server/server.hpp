@@ -6,7 +6,8 @@
 // Checks on every request (security.hpp): the Host header must be the server's own;
 // POST requests must come from the page's own origin, carry JSON and the per-launch
 // token in the X-Puppetsearch-Token header (the page finds it in index.html); bodies
-// above max_upload_bytes are answered with 413.
+// above max_upload_bytes are answered with 413. Listening beyond loopback, a client of
+// another machine must first present the access key (it cannot read it from the page).
 #pragma once
 
 #include <cstddef>
@@ -28,6 +29,9 @@ struct ServeOptions {
   int port = 8080;                   // 0: any free port (see WebServer::port)
   std::size_t max_upload_bytes = std::size_t{16} << 20;  // request bodies, 413 above
   std::string token;                 // empty: a random one
+  // Listening beyond loopback: the key a client of another machine must present
+  // (security.hpp: remote_access); empty: a random one. Unused on loopback.
+  std::string access_key;
   double live_rate_hz = 60.0;        // take playback rate into the live view
   ConnectionLimits limits;           // connections, time-outs, live streams (limits.hpp)
 };
@@ -47,6 +51,7 @@ class WebServer {
   int port() const;
   std::string url() const;
   const std::string& token() const;
+  const std::string& access_key() const;  // empty on loopback
   // Every live source pushes its frames here (a device session's subscriber too).
   LiveHub& live();
 

@@ -41,6 +41,7 @@ struct WebServer::State {
   ServeOptions options;
   std::filesystem::path static_root;  // canonical
   std::vector<std::string> host_names;
+  bool beyond_loopback = false;  // clients of other machines need the access key
   GuardedServer http;
   int port = 0;
   std::atomic<std::size_t> streams{0};  // open GET /api/live/stream answers
