@@ -48,13 +48,14 @@ json bones() {
 // settings validated against the index as every query's are (app/query_settings.hpp).
 Expected<std::vector<QueryHit>> query_take(WebServer::State& s, const Take& take,
                                            const QuerySettings& settings) {
+  const auto ix = s.current();
   std::lock_guard lock(s.query_mutex);
-  return run_take_query(s.loaded, take, settings);
+  return run_take_query(ix->loaded, take, settings);
 }
 
-std::optional<BehaviorEntry> find_behavior(WebServer::State& s, const std::string& id_text) {
+std::optional<BehaviorEntry> find_behavior(const WebServer::State::Loaded& ix, const std::string& id_text) {
   const auto id = std::stoll(id_text);
-  for (const auto& b : s.loaded.behaviors) {
+  for (const auto& b : ix.loaded.behaviors) {
     if (b.id == id) return b;
   }
   return std::nullopt;
@@ -65,7 +66,7 @@ json frame_json(const WebServer::State& s, const PuppetFrame& frame) {
   for (int a = 0; a < kPuppetAngleCount; ++a) angles.push_back(puppet_angle(frame.pose, a));
   const auto& q = frame.pose.torso;
   json joints = json::array();
-  for (const float v : s.poser.joints(frame.pose)) joints.push_back(rounded(v));
+  for (const float v : s.current()->poser.joints(frame.pose)) joints.push_back(rounded(v));
   return {{"seq", frame.seq}, {"t", frame.host_time_s}, {"source", frame.source},
           {"angles", angles}, {"torso", {q.w(), q.x(), q.y(), q.z()}}, {"joints", joints}};
 }
@@ -108,10 +109,17 @@ void register_api(WebServer::State& state) {
 
   http.Get("/api/info", [&s](const httplib::Request&, httplib::Response& res) {
     // Only what this index can answer, and the defaults every query starts from.
-    json methods = answerable_methods(s.loaded);
+    const auto ix = s.current();
+    json methods = answerable_methods(ix->loaded);
+    json index = {{"loaded_at", ix->loaded_at}};
+    {
+      std::lock_guard lock(s.loaded_mutex);
+      if (!s.reload_error.empty()) index["reload_error"] = s.reload_error;
+    }
     json limbs = json::array();
     for (int l = 0; l < kLimbCount; ++l) limbs.push_back(std::string(limb_name(static_cast<Limb>(l))));
-    send_json(res, {{"behaviors", s.loaded.behaviors.size()}, {"feature_fps", s.loaded.feature_fps},
+    send_json(res, {{"behaviors", ix->loaded.behaviors.size()}, {"feature_fps", ix->loaded.feature_fps},
+                    {"index", index},
                     {"methods", methods}, {"defaults", query_settings_json(QuerySettings{})},
                     {"limbs", limbs}, {"joints", joint_names()},
                     {"bones", bones()}, {"max_upload_bytes", s.options.max_upload_bytes},
@@ -126,45 +134,47 @@ void register_api(WebServer::State& state) {
 
   http.Get("/api/behaviors", [&s](const httplib::Request&, httplib::Response& res) {
     json out = json::array();
-    for (const auto& b : s.loaded.behaviors) out.push_back(behavior_json(b));
+    for (const auto& b : s.current()->loaded.behaviors) out.push_back(behavior_json(b));
     send_json(res, out);
   });
 
   http.Get(R"(/api/behaviors/(\d{1,15})/joints)", [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto behavior = find_behavior(s, req.matches[1]);
+    const auto ix = s.current();
+    const auto behavior = find_behavior(*ix, req.matches[1]);
     if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
     std::shared_ptr<const std::string> body;
     {
-      std::lock_guard lock(s.index_mutex);
-      if (const auto it = s.previews.find(behavior->id); it != s.previews.end()) body = it->second;
+      std::lock_guard lock(ix->index_mutex);
+      if (const auto it = ix->previews.find(behavior->id); it != ix->previews.end()) body = it->second;
     }
     if (!body) {
       Expected<BehaviorData> data = Error{};
       {
-        std::lock_guard lock(s.index_mutex);
-        data = s.index.behavior_data(behavior->id);
+        std::lock_guard lock(ix->index_mutex);
+        data = ix->index.behavior_data(behavior->id);
       }
       if (!data) return send_error(res, data.error());
-      std::string text = joints_json(data->features, s.loaded.feature_fps);
+      std::string text = joints_json(data->features, ix->loaded.feature_fps);
       text.pop_back();  // '}': the behaviour goes in too
       text += ",\"behavior\":" + dump_json(behavior_json(*behavior)) + "}";
       body = std::make_shared<const std::string>(std::move(text));
-      std::lock_guard lock(s.index_mutex);
-      if (s.previews.size() >= kPreviewCacheSize) s.previews.erase(s.previews.begin());
-      s.previews.emplace(behavior->id, body);
+      std::lock_guard lock(ix->index_mutex);
+      if (ix->previews.size() >= kPreviewCacheSize) ix->previews.erase(ix->previews.begin());
+      ix->previews.emplace(behavior->id, body);
     }
     res.set_content(*body, "application/json");
   });
 
   // Only behaviours of the index, by id: no path ever comes from the request.
   http.Get(R"(/api/behaviors/(\d{1,15})/bvh)", [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto behavior = find_behavior(s, req.matches[1]);
+    const auto ix = s.current();
+    const auto behavior = find_behavior(*ix, req.matches[1]);
     if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
     // The same cut and file name as `puppetsearch export` (app/export.hpp).
     Expected<std::vector<ExportedBehavior>> exported = make_error(ErrorKind::internal, "not exported");
     {
-      std::lock_guard lock(s.index_mutex);
-      exported = export_behaviors(s.index, {behavior->id});
+      std::lock_guard lock(ix->index_mutex);
+      exported = export_behaviors(ix->index, {behavior->id});
     }
     if (!exported) return send_error(res, exported.error());
     const ExportedBehavior& out = exported->front();
@@ -188,9 +198,10 @@ void register_api(WebServer::State& state) {
   http.Post("/api/take/joints", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
     auto take = body_take(body);
     if (!take) return send_error(res, take.error());
-    auto joints = st.poser.take_joints(*take, st.loaded.feature_fps);
+    const auto ix = st.current();
+    auto joints = ix->poser.take_joints(*take, ix->loaded.feature_fps);
     if (!joints) return send_error(res, joints.error());
-    res.set_content(joints_json(*joints, st.loaded.feature_fps), "application/json");
+    res.set_content(joints_json(*joints, ix->loaded.feature_fps), "application/json");
   }));
 
   http.Post("/api/live/frames", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {

@@ -37,6 +37,7 @@ bool starts_with(const std::string& text, std::string_view prefix) {
 // the body's type and the token. Returns true when the request was refused.
 bool refuse(WebServer::State& s, const httplib::Request& req, httplib::Response& res) {
   GuardedServer::request_started();
+  s.maybe_reload();
   // Beyond loopback, a client of another machine first shows the access key.
   switch (remote_access(req.remote_addr, s.beyond_loopback, req.get_header_value("Cookie"),
                         req.get_param_value("key"), s.options.access_key)) {
@@ -191,14 +192,11 @@ Expected<std::unique_ptr<WebServer>> WebServer::create(const ServeOptions& given
     return file_error(ErrorKind::io, options.static_dir.string(), "the web page's folder is missing or has no index.html (build the "
                  "puppetsearch_web target, or give --web DIR)");
   }
-  auto index = Index::open(options.db, false);
-  if (!index) return index.take_error();
-  auto loaded = load_index(*index, RetrievalSettings{});
+  auto state = std::make_unique<State>(std::move(options));
+  state->maybe_reload();  // only the file's stamp, before it is loaded
+  auto loaded = State::load(state->options.db);
   if (!loaded) return loaded.take_error();
-  auto poser = PoseToJoints::create(loaded->query_skeleton);
-  if (!poser) return poser.take_error();
-  auto state = std::make_unique<State>(std::move(options), std::move(*index), std::move(*loaded),
-                                       std::move(*poser));
+  state->loaded = std::move(*loaded);
   state->static_root = root;
   state->host_names = allowed_host_names(state->options.host);
   state->beyond_loopback = beyond_loopback;

@@ -46,20 +46,47 @@ struct WebServer::State {
   int port = 0;
   std::atomic<std::size_t> streams{0};  // open GET /api/live/stream answers
 
-  std::mutex index_mutex;  // the SQLite handle and the preview cache
-  Index index;
-  std::map<std::int64_t, std::shared_ptr<const std::string>> previews;  // behaviour id -> joints JSON
   std::mutex query_mutex;  // queries, one at a time (they use the loaded models)
-  LoadedIndex loaded;
-  PoseToJoints poser;
+
+  // The index as loaded; replaced whole when the file changes (reload.cpp), while
+  // requests under way keep the copy they started with.
+  struct Loaded {
+    Loaded(Index i, LoadedIndex l, PoseToJoints p) : index(std::move(i)), loaded(std::move(l)), poser(std::move(p)) {}
+    Index index;
+    LoadedIndex loaded;
+    PoseToJoints poser;
+    double loaded_at = 0;    // Unix seconds
+    std::mutex index_mutex;  // the SQLite handle and the preview cache
+    std::map<std::int64_t, std::shared_ptr<const std::string>> previews;  // behaviour id -> joints JSON
+  };
+  std::shared_ptr<Loaded> current() const {
+    std::lock_guard lock(loaded_mutex);
+    return loaded;
+  }
+  mutable std::mutex loaded_mutex;
+  std::shared_ptr<Loaded> loaded;
+  // What reload.cpp watches: the file as loaded, and the last look at it.
+  struct FileStamp {
+    unsigned long long inode = 0, size = 0;
+    long long mtime_ns = 0;
+    bool operator==(const FileStamp&) const = default;
+  };
+  FileStamp stamp;
+  double last_check = 0;  // steady seconds
+  std::string reload_error;  // the last failed reload's, empty after a good one (loaded_mutex)
+  std::mutex reload_mutex;   // one reload at a time; guards stamp and last_check
 
   LiveHub hub;
   TakePlayer player{hub};
   std::unique_ptr<DeviceSession> device;  // attach_device's; null without a puppet
   std::string device_port;
 
-  State(ServeOptions o, Index i, LoadedIndex l, PoseToJoints p)
-      : options(std::move(o)), http(options.limits), index(std::move(i)), loaded(std::move(l)), poser(std::move(p)) {}
+  explicit State(ServeOptions o) : options(std::move(o)), http(options.limits) {}
+  // Loads the index at options.db (used at start and by reloads).
+  static Expected<std::shared_ptr<Loaded>> load(const std::filesystem::path& db);
+  // Before a request: at most once a second, looks whether the index file was
+  // replaced (e.g. by `import --rebuild`) and loads it; a failed load keeps the old.
+  void maybe_reload();
 };
 
 // The handlers of docs/api.md, registered on state.http.
