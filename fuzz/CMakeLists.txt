@@ -19,3 +19,9 @@ target_include_directories(fuzz_frames PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(fuzz_frames PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(fuzz_frames PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_frames PRIVATE ps_device puppetsearch_warnings)
+
+# The web API's request bodies (src/server/body.hpp): fuzz_json_bodies.
+add_executable(fuzz_json_bodies fuzz_json_bodies.cpp)
+target_compile_options(fuzz_json_bodies PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(fuzz_json_bodies PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_json_bodies PRIVATE ps_server puppetsearch_warnings)
