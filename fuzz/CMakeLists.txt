@@ -25,3 +25,9 @@ add_executable(fuzz_index_rows fuzz_index_rows.cpp)
 target_compile_options(fuzz_index_rows PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(fuzz_index_rows PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_index_rows PRIVATE ps_index puppetsearch_warnings)
+
+# The web API's request bodies (src/server/body.hpp): fuzz_json_bodies.
+add_executable(fuzz_json_bodies fuzz_json_bodies.cpp)
+target_compile_options(fuzz_json_bodies PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(fuzz_json_bodies PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_json_bodies PRIVATE ps_server puppetsearch_warnings)

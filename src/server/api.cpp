@@ -10,6 +10,7 @@
 #include "app/export.hpp"
 #include "app/query_json.hpp"
 #include "app/query_settings.hpp"
+#include "server/body.hpp"
 #include "io/bvh.hpp"
 #include "io/motion_file.hpp"
 #include "retrieval/settings.hpp"
@@ -43,34 +44,18 @@ json bones() {
   return out;
 }
 
-Expected<json> parse_body(const httplib::Request& req) {
-  try {
-    json body = json::parse(req.body);
-    if (!body.is_object()) return make_error(ErrorKind::usage, "the request body must be a JSON object");
-    return body;
-  } catch (const json::exception& e) {
-    return make_error(ErrorKind::usage, "the request body is not JSON: {}", e.what());
-  }
-}
-
-Expected<Take> body_take(const json& body) {
-  if (!body.contains("take") || !body["take"].is_string()) {
-    return make_error(ErrorKind::usage, "the body needs \"take\": the text of a take file");
-  }
-  return parse_take(body["take"].get<std::string>(), body.value("name", std::string("upload.take.csv")));
-}
-
 // Retargeted onto each skeleton group's skeleton (s.poser's is only for drawing);
 // settings validated against the index as every query's are (app/query_settings.hpp).
 Expected<std::vector<QueryHit>> query_take(WebServer::State& s, const Take& take,
                                            const QuerySettings& settings) {
+  const auto ix = s.current();
   std::lock_guard lock(s.query_mutex);
-  return run_take_query(s.loaded, take, settings);
+  return run_take_query(ix->loaded, take, settings);
 }
 
-std::optional<BehaviorEntry> find_behavior(WebServer::State& s, const std::string& id_text) {
+std::optional<BehaviorEntry> find_behavior(const WebServer::State::Loaded& ix, const std::string& id_text) {
   const auto id = std::stoll(id_text);
-  for (const auto& b : s.loaded.behaviors) {
+  for (const auto& b : ix.loaded.behaviors) {
     if (b.id == id) return b;
   }
   return std::nullopt;
@@ -81,34 +66,9 @@ json frame_json(const WebServer::State& s, const PuppetFrame& frame) {
   for (int a = 0; a < kPuppetAngleCount; ++a) angles.push_back(puppet_angle(frame.pose, a));
   const auto& q = frame.pose.torso;
   json joints = json::array();
-  for (const float v : s.poser.joints(frame.pose)) joints.push_back(rounded(v));
+  for (const float v : s.current()->poser.joints(frame.pose)) joints.push_back(rounded(v));
   return {{"seq", frame.seq}, {"t", frame.host_time_s}, {"source", frame.source},
           {"angles", angles}, {"torso", {q.w(), q.x(), q.y(), q.z()}}, {"joints", joints}};
-}
-
-Expected<PuppetPose> pose_from_json(const json& item) {
-  PuppetPose pose;
-  try {
-    const auto& angles = item.at("angles");
-    if (!angles.is_array() || angles.size() != kPuppetAngleCount) {
-      return make_error(ErrorKind::usage, "a frame needs {} angles", kPuppetAngleCount);
-    }
-    for (int a = 0; a < kPuppetAngleCount; ++a) puppet_angle(pose, a) = angles[a].get<double>();
-    if (item.contains("torso")) {
-      const auto& q = item["torso"];
-      pose.torso = Quat(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>(),
-                        q.at(3).get<double>());
-    }
-  } catch (const json::exception& e) {
-    return make_error(ErrorKind::usage, "bad frame: {}", e.what());
-  }
-  const double norm = pose.torso.norm();
-  if (!std::isfinite(norm) || norm < 1e-9) return make_error(ErrorKind::usage, "the torso quaternion is zero");
-  pose.torso.normalize();
-  for (int a = 0; a < kPuppetAngleCount; ++a) {
-    if (!std::isfinite(puppet_angle(pose, a))) return make_error(ErrorKind::usage, "an angle is not finite");
-  }
-  return pose;
 }
 
 // The attached puppet's session for the page's status line.
@@ -135,7 +95,7 @@ json device_json(const WebServer::State& s) {
 template <class F>
 httplib::Server::Handler with_body(WebServer::State& s, F handler) {
   return [&s, handler](const httplib::Request& req, httplib::Response& res) {
-    auto body = parse_body(req);
+    auto body = parse_json_body(req.body);
     if (!body) return send_error(res, body.error());
     handler(s, *body, res);
   };
@@ -149,10 +109,17 @@ void register_api(WebServer::State& state) {
 
   http.Get("/api/info", [&s](const httplib::Request&, httplib::Response& res) {
     // Only what this index can answer, and the defaults every query starts from.
-    json methods = answerable_methods(s.loaded);
+    const auto ix = s.current();
+    json methods = answerable_methods(ix->loaded);
+    json index = {{"loaded_at", ix->loaded_at}};
+    {
+      std::lock_guard lock(s.loaded_mutex);
+      if (!s.reload_error.empty()) index["reload_error"] = s.reload_error;
+    }
     json limbs = json::array();
     for (int l = 0; l < kLimbCount; ++l) limbs.push_back(std::string(limb_name(static_cast<Limb>(l))));
-    send_json(res, {{"behaviors", s.loaded.behaviors.size()}, {"feature_fps", s.loaded.feature_fps},
+    send_json(res, {{"behaviors", ix->loaded.behaviors.size()}, {"feature_fps", ix->loaded.feature_fps},
+                    {"index", index},
                     {"methods", methods}, {"defaults", query_settings_json(QuerySettings{})},
                     {"limbs", limbs}, {"joints", joint_names()},
                     {"bones", bones()}, {"max_upload_bytes", s.options.max_upload_bytes},
@@ -162,50 +129,52 @@ void register_api(WebServer::State& state) {
   http.Get("/api/device", [&s](const httplib::Request&, httplib::Response& res) {
     res.set_header("Cache-Control", "no-store");
     // The name and message carry the device's own bytes: never let them break the JSON.
-    res.set_content(device_json(s).dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+    res.set_content(dump_json(device_json(s)), "application/json");
   });
 
   http.Get("/api/behaviors", [&s](const httplib::Request&, httplib::Response& res) {
     json out = json::array();
-    for (const auto& b : s.loaded.behaviors) out.push_back(behavior_json(b));
+    for (const auto& b : s.current()->loaded.behaviors) out.push_back(behavior_json(b));
     send_json(res, out);
   });
 
   http.Get(R"(/api/behaviors/(\d{1,15})/joints)", [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto behavior = find_behavior(s, req.matches[1]);
+    const auto ix = s.current();
+    const auto behavior = find_behavior(*ix, req.matches[1]);
     if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
     std::shared_ptr<const std::string> body;
     {
-      std::lock_guard lock(s.index_mutex);
-      if (const auto it = s.previews.find(behavior->id); it != s.previews.end()) body = it->second;
+      std::lock_guard lock(ix->index_mutex);
+      if (const auto it = ix->previews.find(behavior->id); it != ix->previews.end()) body = it->second;
     }
     if (!body) {
       Expected<BehaviorData> data = Error{};
       {
-        std::lock_guard lock(s.index_mutex);
-        data = s.index.behavior_data(behavior->id);
+        std::lock_guard lock(ix->index_mutex);
+        data = ix->index.behavior_data(behavior->id);
       }
       if (!data) return send_error(res, data.error());
-      std::string text = joints_json(data->features, s.loaded.feature_fps);
+      std::string text = joints_json(data->features, ix->loaded.feature_fps);
       text.pop_back();  // '}': the behaviour goes in too
-      text += ",\"behavior\":" + behavior_json(*behavior).dump() + "}";
+      text += ",\"behavior\":" + dump_json(behavior_json(*behavior)) + "}";
       body = std::make_shared<const std::string>(std::move(text));
-      std::lock_guard lock(s.index_mutex);
-      if (s.previews.size() >= kPreviewCacheSize) s.previews.erase(s.previews.begin());
-      s.previews.emplace(behavior->id, body);
+      std::lock_guard lock(ix->index_mutex);
+      if (ix->previews.size() >= kPreviewCacheSize) ix->previews.erase(ix->previews.begin());
+      ix->previews.emplace(behavior->id, body);
     }
     res.set_content(*body, "application/json");
   });
 
   // Only behaviours of the index, by id: no path ever comes from the request.
   http.Get(R"(/api/behaviors/(\d{1,15})/bvh)", [&s](const httplib::Request& req, httplib::Response& res) {
-    const auto behavior = find_behavior(s, req.matches[1]);
+    const auto ix = s.current();
+    const auto behavior = find_behavior(*ix, req.matches[1]);
     if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
     // The same cut and file name as `puppetsearch export` (app/export.hpp).
     Expected<std::vector<ExportedBehavior>> exported = make_error(ErrorKind::internal, "not exported");
     {
-      std::lock_guard lock(s.index_mutex);
-      exported = export_behaviors(s.index, {behavior->id});
+      std::lock_guard lock(ix->index_mutex);
+      exported = export_behaviors(ix->index, {behavior->id});
     }
     if (!exported) return send_error(res, exported.error());
     const ExportedBehavior& out = exported->front();
@@ -229,23 +198,17 @@ void register_api(WebServer::State& state) {
   http.Post("/api/take/joints", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
     auto take = body_take(body);
     if (!take) return send_error(res, take.error());
-    auto joints = st.poser.take_joints(*take, st.loaded.feature_fps);
+    const auto ix = st.current();
+    auto joints = ix->poser.take_joints(*take, ix->loaded.feature_fps);
     if (!joints) return send_error(res, joints.error());
-    res.set_content(joints_json(*joints, st.loaded.feature_fps), "application/json");
+    res.set_content(joints_json(*joints, ix->loaded.feature_fps), "application/json");
   }));
 
   http.Post("/api/live/frames", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
-    if (!body.contains("frames") || !body["frames"].is_array() || body["frames"].size() > 1000) {
-      return send_error(res, 400, "the body needs \"frames\": up to 1000 {angles, torso} objects");
-    }
-    std::vector<PuppetPose> poses;
-    for (const auto& item : body["frames"]) {
-      auto pose = pose_from_json(item);
-      if (!pose) return send_error(res, pose.error());
-      poses.push_back(*pose);
-    }
+    auto poses = body_frames(body);
+    if (!poses) return send_error(res, poses.error());
     std::uint64_t seq = 0;
-    for (const auto& pose : poses) seq = st.hub.push(PuppetFrame{0, host_now_s(), "virtual", pose});
+    for (const auto& pose : *poses) seq = st.hub.push(PuppetFrame{0, host_now_s(), "virtual", pose});
     send_json(res, {{"seq", seq}, {"t", host_now_s()}});
   }));
 
@@ -270,14 +233,9 @@ void register_api(WebServer::State& state) {
     const auto started = std::chrono::steady_clock::now();
     auto settings = query_settings_from_json(body);
     if (!settings) return send_error(res, settings.error());
-    double from_s = 0, to_s = 0;
-    try {
-      to_s = body.value("to_s", host_now_s());
-      from_s = body.contains("from_s") ? body["from_s"].get<double>() : to_s - body.value("seconds", 3.0);
-    } catch (const json::exception& e) {
-      return send_error(res, 400, std::string("bad time range: ") + e.what());
-    }
-    auto take = take_from_frames(st.hub.between(from_s, to_s));
+    auto range = body_time_range(body, host_now_s());
+    if (!range) return send_error(res, range.error());
+    auto take = take_from_frames(st.hub.between(range->from_s, range->to_s));
     if (!take) return send_error(res, take.error());
     auto hits = query_take(st, *take, *settings);
     if (!hits) return send_error(res, hits.error());
@@ -289,6 +247,12 @@ void register_api(WebServer::State& state) {
 
   // Server-sent events: one "frame" event per live frame, from the newest one on.
   http.Get("/api/live/stream", [&s](const httplib::Request&, httplib::Response& res) {
+    // Each stream holds a worker for as long as it is open.
+    if (s.streams.fetch_add(1) >= s.options.limits.max_streams) {
+      s.streams.fetch_sub(1);
+      return send_error(res, 503, fmt::format("already {} live streams open (the most served at once); close "
+                                              "another page first", s.options.limits.max_streams));
+    }
     auto last = std::make_shared<std::uint64_t>(0);
     if (const auto latest = s.hub.latest()) *last = latest->seq - 1;
     res.set_header("Cache-Control", "no-cache");
@@ -300,17 +264,17 @@ void register_api(WebServer::State& state) {
       }
       std::string out;
       for (const auto& frame : frames) {
-        out += "event: frame\ndata: " + frame_json(s, frame).dump() + "\n\n";
+        out += "event: frame\ndata: " + dump_json(frame_json(s, frame)) + "\n\n";
         *last = frame.seq;
       }
       if (out.empty()) out = ": idle\n\n";
       return sink.write(out.data(), out.size());
-    });
+    }, [&s](bool) { s.streams.fetch_sub(1); });
   });
 }
 
 void send_json(httplib::Response& response, const json& body) {
-  response.set_content(body.dump(), "application/json");
+  response.set_content(dump_json(body), "application/json");
 }
 
 void send_error(httplib::Response& response, int status, const std::string& message) {

@@ -36,7 +36,27 @@ bool starts_with(const std::string& text, std::string_view prefix) {
 // Every request: the Host header first (DNS rebinding), then for POST the origin,
 // the body's type and the token. Returns true when the request was refused.
 bool refuse(WebServer::State& s, const httplib::Request& req, httplib::Response& res) {
-  if (!host_header_allowed(req.get_header_value("Host"), s.host_names, s.port)) {
+  GuardedServer::request_started();
+  s.maybe_reload();
+  // Beyond loopback, a client of another machine first shows the access key.
+  switch (remote_access(req.remote_addr, s.beyond_loopback, req.get_header_value("Cookie"),
+                        req.get_param_value("key"), s.options.access_key)) {
+    case Access::refused:
+      send_error(res, 401, "this server listens beyond loopback: open the URL with ?key=... that "
+                           "`puppetsearch serve` printed");
+      return true;
+    case Access::key_given:
+      res.set_header("Set-Cookie", key_cookie(s.options.access_key));
+      res.set_redirect("/");
+      return true;
+    case Access::allowed:
+      break;
+  }
+  // A remote client with the key names this machine as it knows it; loopback ones must
+  // name it localhost (DNS rebinding: a foreign page has neither the key nor the name).
+  const bool remote = s.beyond_loopback && !is_loopback_address(req.remote_addr);
+  const auto host = req.get_header_value("Host");
+  if (!remote && !host_header_allowed(host, s.host_names, s.port)) {
     send_error(res, 403, "this server answers only to its own host name (localhost)");
     return true;
   }
@@ -45,7 +65,8 @@ bool refuse(WebServer::State& s, const httplib::Request& req, httplib::Response&
     send_error(res, 405, "only GET and POST are served");
     return true;
   }
-  if (!origin_allowed(req.get_header_value("Origin"), s.host_names, s.port)) {
+  const auto origin = req.get_header_value("Origin");
+  if (remote ? origin != "http://" + host : !origin_allowed(origin, s.host_names, s.port)) {
     send_error(res, 403, "POST requests must come from the page's own origin");
     return true;
   }
@@ -163,22 +184,22 @@ void WebServer::attach_device(SessionOptions options) {
 Expected<std::unique_ptr<WebServer>> WebServer::create(const ServeOptions& given) {
   ServeOptions options = given;
   if (options.token.empty()) options.token = make_token();
+  const bool beyond_loopback = !is_loopback_address(options.host);
+  if (beyond_loopback && options.access_key.empty()) options.access_key = make_token();
   std::error_code ec;
   const auto root = std::filesystem::canonical(options.static_dir, ec);
   if (ec || !std::filesystem::is_regular_file(root / "index.html")) {
     return file_error(ErrorKind::io, options.static_dir.string(), "the web page's folder is missing or has no index.html (build the "
                  "puppetsearch_web target, or give --web DIR)");
   }
-  auto index = Index::open(options.db, false);
-  if (!index) return index.take_error();
-  auto loaded = load_index(*index, RetrievalSettings{});
+  auto state = std::make_unique<State>(std::move(options));
+  state->maybe_reload();  // only the file's stamp, before it is loaded
+  auto loaded = State::load(state->options.db);
   if (!loaded) return loaded.take_error();
-  auto poser = PoseToJoints::create(loaded->query_skeleton);
-  if (!poser) return poser.take_error();
-  auto state = std::make_unique<State>(std::move(options), std::move(*index), std::move(*loaded),
-                                       std::move(*poser));
+  state->loaded = std::move(*loaded);
   state->static_root = root;
   state->host_names = allowed_host_names(state->options.host);
+  state->beyond_loopback = beyond_loopback;
 
   State& s = *state;
   s.http.set_socket_options(listener_socket_options);
@@ -210,6 +231,7 @@ Status WebServer::bind() {
     s.port = s.options.port;
   }
   if (s.port == 0) return bind_error(s.options.host, s.options.port);
+  s.http.raise_backlog();
   return ok();
 }
 
@@ -223,6 +245,8 @@ std::string WebServer::url() const {
 }
 
 const std::string& WebServer::token() const { return state_->options.token; }
+
+const std::string& WebServer::access_key() const { return state_->options.access_key; }
 
 LiveHub& WebServer::live() { return state_->hub; }
 
