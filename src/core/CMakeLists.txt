@@ -1,1 +1,1 @@
-puppetsearch_module(core fmt::fmt Threads::Threads)
+puppetsearch_module(core fmt::fmt Threads::Threads nlohmann_json::nlohmann_json)

@@ -101,19 +101,81 @@ Expected<long long> TextScanner::parse_integer(std::string_view token) const {
   return value;
 }
 
+namespace {
+
+// Length of the well-formed UTF-8 sequence at text[at], or 0 if it is malformed
+// (the ranges of the Unicode standard's table 3-7).
+std::size_t utf8_sequence_length(std::string_view text, std::size_t at) {
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[at + i]); };
+  const unsigned char lead = byte(0);
+  if (lead < 0x80) return 1;
+  std::size_t length = 0;
+  unsigned char low = 0x80, high = 0xBF;  // allowed range of the second byte
+  if (lead >= 0xC2 && lead <= 0xDF) {
+    length = 2;
+  } else if (lead >= 0xE0 && lead <= 0xEF) {
+    length = 3;
+    if (lead == 0xE0) low = 0xA0;   // overlong
+    if (lead == 0xED) high = 0x9F;  // surrogates
+  } else if (lead >= 0xF0 && lead <= 0xF4) {
+    length = 4;
+    if (lead == 0xF0) low = 0x90;   // overlong
+    if (lead == 0xF4) high = 0x8F;  // past U+10FFFF
+  } else {
+    return 0;
+  }
+  if (at + length > text.size()) return 0;
+  if (byte(1) < low || byte(1) > high) return 0;
+  for (std::size_t i = 2; i < length; ++i) {
+    if (byte(i) < 0x80 || byte(i) > 0xBF) return 0;
+  }
+  return length;
+}
+
+}  // namespace
+
+std::size_t invalid_utf8_at(std::string_view text) {
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t length = utf8_sequence_length(text, at);
+    if (length == 0) return at;
+    at += length;
+  }
+  return std::string_view::npos;
+}
+
+std::string valid_utf8(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t length = utf8_sequence_length(text, at);
+    if (length == 0) {
+      out += "\xEF\xBF\xBD";  // U+FFFD
+      ++at;
+    } else {
+      out.append(text.substr(at, length));
+      at += length;
+    }
+  }
+  return out;
+}
+
 std::string quoted(std::string_view token) {
   std::string out = "'";
   std::size_t shown = 0;
-  for (const char c : token) {
+  for (std::size_t at = 0; at < token.size();) {
     if (++shown > 40) {
       out += "...";
       break;
     }
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte < 0x20 || byte == 0x7F) {
+    const auto byte = static_cast<unsigned char>(token[at]);
+    // Bytes that are not UTF-8 are escaped too, so that messages stay valid UTF-8.
+    const std::size_t length = utf8_sequence_length(token, at);
+    if (byte < 0x20 || byte == 0x7F || length == 0) {
       out += fmt::format("\\x{:02X}", byte);
+      ++at;
     } else {
-      out += c;
+      out.append(token.substr(at, length));
+      at += length;
     }
   }
   out += "'";

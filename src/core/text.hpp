@@ -67,6 +67,13 @@ std::string quoted(std::string_view token);
 inline std::string quoted(const std::string& token) { return quoted(std::string_view(token)); }
 inline std::string quoted(const char* token) { return quoted(std::string_view(token)); }
 
+// Offset of the first byte that is not part of well-formed UTF-8 (overlong forms,
+// surrogates and code points past U+10FFFF count as malformed), or npos if the whole
+// text is UTF-8. Text that JSON output will carry must pass (nlohmann throws on it).
+std::size_t invalid_utf8_at(std::string_view text);
+// The text with every malformed byte replaced by U+FFFD, for names made from paths.
+std::string valid_utf8(std::string_view text);
+
 // True if the text holds a NUL byte or other control characters that no text
 // format here allows (tab, CR and LF excepted).
 bool looks_binary(std::string_view text);

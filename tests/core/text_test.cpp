@@ -106,5 +106,28 @@ TEST(Error, DescribeNamesFileLineColumn) {
   EXPECT_EQ(exit_code(ErrorKind::unsupported), 5);
 }
 
+TEST(Utf8, FindsTheFirstMalformedByte) {
+  EXPECT_EQ(invalid_utf8_at(""), std::string_view::npos);
+  EXPECT_EQ(invalid_utf8_at("plain \xC3\xA9 \xE2\x82\xAC \xF0\x9F\x98\x80"), std::string_view::npos);
+  EXPECT_EQ(invalid_utf8_at("\xD6il_gauche"), 0U);            // Latin-1
+  EXPECT_EQ(invalid_utf8_at("ab\xC3"), 2U);                   // cut short
+  EXPECT_EQ(invalid_utf8_at("a\xC0\xAF"), 1U);               // overlong '/'
+  EXPECT_EQ(invalid_utf8_at("a\xED\xA0\x80"), 1U);          // a surrogate
+  EXPECT_EQ(invalid_utf8_at("a\xF4\x90\x80\x80"), 1U);      // past U+10FFFF
+  EXPECT_EQ(invalid_utf8_at("\xC3\xA9\x80"), 2U);            // stray continuation
+}
+
+TEST(Utf8, ValidUtf8ReplacesEachMalformedByte) {
+  EXPECT_EQ(valid_utf8("caf\xC3\xA9"), "caf\xC3\xA9");
+  EXPECT_EQ(valid_utf8("caf\xE9"), "caf\xEF\xBF\xBD");
+  EXPECT_EQ(valid_utf8("\xC3"), "\xEF\xBF\xBD");
+  EXPECT_EQ(invalid_utf8_at(valid_utf8("\xFF\xFE\xC3\xA9\xED\xA0\x80")), std::string_view::npos);
+}
+
+TEST(Utf8, QuotedEscapesBytesThatAreNotUtf8) {
+  EXPECT_EQ(quoted("\xD6il"), "'\\xD6il'");
+  EXPECT_EQ(quoted("\xC3\xA9t\xC3\xA9"), "'\xC3\xA9t\xC3\xA9'");
+}
+
 }  // namespace
 }  // namespace ps
