@@ -10,7 +10,9 @@
 #include <memory>
 
 #include "core/file.hpp"
+#include "core/text.hpp"
 #include "io/asf_amc.hpp"
+#include "io/bvh.hpp"
 
 #include <filesystem>
 
@@ -61,6 +63,12 @@ bool has_translation(const std::vector<AsfDof>& dofs) {
 }  // namespace
 
 Expected<Clip> build_clip(const AsfSkeleton& skeleton, const AmcMotion& motion, double fps) {
+  // AMC files carry no rate (120 fps unless the caller knows better); the caller's
+  // rate obeys the same limits as a BVH frame time.
+  if (!frame_rate_in_range(fps)) {
+    return file_error(ErrorKind::usage, motion.file, "frame rate {} fps is outside {} to {} fps", fps,
+                      1.0 / kMaxFrameTimeS, 1.0 / kMinFrameTimeS);
+  }
   const int bone_count = static_cast<int>(skeleton.bones.size());
   // The layout parse_amc uses: root values, then each bone's in bone order.
   std::vector<int> first_value(bone_count, 0);
@@ -77,7 +85,7 @@ Expected<Clip> build_clip(const AsfSkeleton& skeleton, const AmcMotion& motion, 
   // Raw joints: 0 = root, 1 + b = bone b, then end sites.
   RawSkeleton raw;
   // ASF :name is "VICON" in every CMU file; the file's stem ("14") tells subjects apart.
-  raw.name = skeleton.file.empty() ? skeleton.name : std::filesystem::path(skeleton.file).stem().string();
+  raw.name = skeleton.file.empty() ? skeleton.name : valid_utf8(std::filesystem::path(skeleton.file).stem().string());
   raw.add("root", -1, skeleton.root_position_m);
   std::vector<bool> has_child(bone_count, false);
   for (int b = 0; b < bone_count; ++b) {

@@ -159,6 +159,11 @@ Status read_bone(Lines& in, int begin_line, RawBone& out) {
       if (!(st = once(have_name))) return st;
       if (!s.next_token(name_token)) return s.error_at(key, "bone name is missing");
       if (name_token == "root") return s.error_at(name_token, "a bone may not be called 'root'");
+      if (const std::size_t bad = invalid_utf8_at(name_token); bad != std::string_view::npos) {
+        return input_error(s.file_name(), s.line_number(), s.column_of(name_token) + static_cast<int>(bad),
+                           "bone name {} is not UTF-8 (byte 0x{:02X}); save the file as UTF-8",
+                           ps::quoted(name_token), static_cast<unsigned char>(name_token[bad]));
+      }
       bone.name = std::string(name_token);
     } else if (key == "direction") {
       if (!(st = once(have_direction))) return st;

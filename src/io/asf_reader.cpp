@@ -94,7 +94,7 @@ Expected<AsfSkeleton> AsfParser::run() {
     }
     Expected<bool> next = false;
     if (key == ":version" || key == ":name") {
-      if (key == ":name") out_.name = std::string(s_.rest_of_line());
+      if (key == ":name") out_.name = valid_utf8(s_.rest_of_line());
       next = skip_section();
     } else if (key == ":documentation") {
       next = skip_section();

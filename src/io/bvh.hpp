@@ -22,6 +22,15 @@
 
 namespace ps {
 
+// The frame times (seconds) a motion file may declare: 10000 fps down to 0.1 fps.
+// Anything else (0, negative, not finite, 1e308) is a located error: such a rate
+// would make resampling allocate without bound. The writer's frame times stay inside
+// (convert --fps takes 0.1 to 10000).
+constexpr double kMinFrameTimeS = 1e-4;
+constexpr double kMaxFrameTimeS = 10.0;
+// True if 1 / fps is such a frame time (with a little slack for printed rounding).
+bool frame_rate_in_range(double fps);
+
 Expected<Clip> parse_bvh(std::string_view text, const std::string& file_name,
                          const ReadOptions& options = {});
 Expected<Clip> read_bvh(const std::filesystem::path& path, const ReadOptions& options = {});

@@ -28,7 +28,9 @@ Expected<Clip> read_bvh_motion(BvhHeader& header, TextScanner& scan, std::string
                                const ReadOptions& options) {
   const std::string& file = scan.file_name();
   RawSkeleton raw;
-  raw.name = std::filesystem::path(file).stem().string();
+  // The stem names the skeleton in JSON output: bytes of a path that is not UTF-8
+  // become U+FFFD.
+  raw.name = valid_utf8(std::filesystem::path(file).stem().string());
   std::vector<int> parsed_to_raw(header.joints.size(), -1);
   std::size_t total_channels = 0;
   for (std::size_t i = 0; i < header.joints.size(); ++i) {

@@ -182,6 +182,13 @@ Status BvhParser::open_joint(std::string_view keyword, bool root) {
       opened = true;
     }
     if (name.empty()) return scan_.error_at(keyword, "{} without a name", keyword);
+    // Names go into JSON (info --json, the index): they must be UTF-8.
+    if (const std::size_t bad = invalid_utf8_at(name); bad != std::string_view::npos) {
+      return input_error(scan_.file_name(), scan_.line_number(),
+                         scan_.column_of(name) + static_cast<int>(bad),
+                         "joint name {} is not UTF-8 (byte 0x{:02X}); save the file as UTF-8",
+                         ps::quoted(name), static_cast<unsigned char>(name[bad]));
+    }
     const auto [it, inserted] = header_.name_lines.emplace(std::string(name), joint.line);
     if (!inserted) {
       return scan_.error_at(name, "duplicate joint name {} (first at line {})", ps::quoted(name),
@@ -286,9 +293,14 @@ Status BvhParser::parse_motion_header() {
   if (!scan_.next_token(token)) return scan_.error_at(time_word, "'Frame Time:' without a number");
   auto time = scan_.parse_double(token);
   if (!time) return time.take_error();
-  if (!(*time > 0.0) || !std::isfinite(1.0 / *time)) {
+  if (!(*time > 0.0)) {
     return scan_.error_at(token, "frame time {} is not a positive number of seconds",
                           ps::quoted(token));
+  }
+  if (!frame_rate_in_range(1.0 / *time)) {
+    return scan_.error_at(token, "frame time {} s is outside {} to {} s ({} to {} fps)",
+                          ps::quoted(token), kMinFrameTimeS, kMaxFrameTimeS,
+                          1.0 / kMinFrameTimeS, 1.0 / kMaxFrameTimeS);
   }
   header_.frame_time = *time;
   if (std::string_view extra = scan_.rest_of_line(); !extra.empty()) {
@@ -304,6 +316,11 @@ Expected<Clip> BvhParser::run() {
 }
 
 }  // namespace
+
+bool frame_rate_in_range(double fps) {
+  constexpr double kSlack = 1e-9;  // "Frame Time: 0.0001" may print as 9.9999999e-05
+  return fps >= (1.0 - kSlack) / kMaxFrameTimeS && fps <= (1.0 + kSlack) / kMinFrameTimeS;
+}
 
 double guess_bvh_unit_m(double rest_height_units) {
   if (!std::isfinite(rest_height_units) || !(std::abs(rest_height_units) > 1e-9)) return 0.01;

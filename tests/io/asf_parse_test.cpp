@@ -243,11 +243,23 @@ TEST(AsfParse, AcceptsOtherLineEndingsTabsAndHighBytes) {
   auto unterminated = parse_asf(kAsf.substr(0, kAsf.size() - 1), "t.asf");
   ASSERT_TRUE(unterminated) << unterminated.error().describe();
   // Non-ASCII (UTF-8) names.
-  const std::string name = "b\xC3\xA9\xFF";
+  const std::string name = "b\xC3\xA9";
   auto high = parse_asf(replaced(replaced(kAsf, "name b", "name " + name), "a b\n", "a " + name + "\n"), "t.asf");
   ASSERT_TRUE(high) << high.error().describe();
   EXPECT_EQ(high->bones[1].name, name);
   EXPECT_EQ(high->bones[1].parent, 0);
+}
+
+// Bone names end up in JSON (info --json, the index): a Latin-1 name is refused where
+// it stands instead of aborting a JSON dump later.
+TEST(AsfParse, RejectsBoneNamesThatAreNotUtf8) {
+  const std::string text = replaced(replaced(kAsf, "name b", "name b\xC3\xA9\xFF"), "a b\n", "a b\xC3\xA9\xFF\n");
+  expect_bad(text, 26, "bone name 'b\xC3\xA9\\xFF' is not UTF-8");
+  EXPECT_EQ(parse_asf(text, "t.asf").error().column, 14);
+  // The skeleton's :name is only shown: malformed bytes become U+FFFD.
+  auto named = parse_asf(replaced(kAsf, ":name test", ":name t\xE9st"), "t.asf");
+  ASSERT_TRUE(named) << named.error().describe();
+  EXPECT_EQ(named->name, "t\xEF\xBF\xBDst");
 }
 
 TEST(AsfParse, DeepChainParsesWithoutRecursion) {

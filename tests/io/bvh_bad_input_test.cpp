@@ -3,6 +3,7 @@
 // but valid files (CR-only, tabs, UTF-8 names, ...) must parse.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -97,6 +98,12 @@ std::vector<BadCase> bad_cases() {
       {"frame_time_zero", replaced(18, "Frame Time: 0"), 18, "frame time"},
       {"frame_time_negative", replaced(18, "Frame Time: -0.01"), 18, "frame time"},
       {"frame_time_nan", replaced(18, "Frame Time: nan"), 18, "non-finite"},
+      // A frame time outside 1e-4 to 10 s once made resampling abort (1e308: an
+      // infinite frame count) or allocate gigabytes (100 s).
+      {"frame_time_1e308", replaced(18, "Frame Time: 1e308"), 18, "outside 0.0001 to 10 s", 13},
+      {"frame_time_100", replaced(18, "Frame Time: 100"), 18, "outside 0.0001 to 10 s", 13},
+      {"frame_time_1e-308", replaced(18, "Frame Time: 1e-308"), 18, "outside", 13},
+      {"frame_time_1e-5", replaced(18, "Frame Time: 0.00001"), 18, "outside", 13},
       {"channels_after_child", channels_after_child, 14, "CHANNELS after a child"},
       {"position_after_rotation",
        replaced(5, "CHANNELS 6 Zrotation Xrotation Yrotation Xposition Yposition Zposition"), 5,
@@ -121,6 +128,9 @@ std::vector<BadCase> bad_cases() {
       {"offset_nan", replaced(8, "    OFFSET 0 nan 0"), 8, "non-finite"},
       {"offset_overflow", replaced(8, "    OFFSET 0 1e999 0"), 8, "out of range"},
       {"duplicate_name", replaced(6, "  JOINT hip"), 6, "first at line 2"},
+      // Latin-1 names once aborted JSON output (info --json, import).
+      {"name_latin1", replaced(6, "  JOINT \xD6il_gauche"), 6, "joint name '\\xD6il_gauche' is not UTF-8", 9},
+      {"name_cut_utf8", replaced(6, "  JOINT arm\xC3"), 6, "is not UTF-8 (byte 0xC3)", 12},
       {"unknown_keyword", replaced(8, "    OFSET 0 10 0"), 8, "unknown keyword 'OFSET'"},
       {"missing_open_brace", without(7), 7, "missing '{' after 'chest'"},
       {"missing_close_brace", without(14), 15, "missing '}' for joint 'hip'"},
@@ -247,6 +257,15 @@ TEST(BvhOddInput, NamesWithSpacesColonsDotsAndUtf8) {
   const Clip same_line =
       parse_ok(without(7).replace(join(kGood).find("  JOINT chest"), 13, "  JOINT chest {"));
   EXPECT_EQ(same_line.skeleton->joint_name(1), "chest");
+}
+
+// The edges of the frame time limits parse (the writer's 10000 fps prints 0.0001).
+TEST(BvhOddInput, FrameTimesAtTheLimitsParse) {
+  EXPECT_DOUBLE_EQ(parse_ok(replaced(18, "Frame Time: 10")).fps, 0.1);
+  EXPECT_DOUBLE_EQ(parse_ok(replaced(18, "Frame Time: 0.0001")).fps, 10000.0);
+  EXPECT_TRUE(frame_rate_in_range(1.0 / 0.0333333));
+  EXPECT_FALSE(frame_rate_in_range(0.05));
+  EXPECT_FALSE(frame_rate_in_range(std::nan("")));
 }
 
 TEST(BvhOddInput, MixedChannelCountsPartialRotationsAndMissingEndSite) {
