@@ -1,6 +1,8 @@
 // Resampling: frame counts, quaternion interpolation, and real clips.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "features/body_features.hpp"
 #include "features/resample.hpp"
 #include "io/motion_file.hpp"
@@ -29,6 +31,44 @@ TEST(Resample, RejectsBadRates) {
   EXPECT_FALSE(resample(clip, -30.0));
   EXPECT_FALSE(resample(clip, std::nan("")));
   EXPECT_EQ(resample(clip, 0.0).error().kind, ErrorKind::usage);
+}
+
+// A clip whose rate and length would make a huge output (a BVH that declared
+// "Frame Time: 1e308" once reached here) is refused before anything is allocated.
+TEST(Resample, RefusesOutputsOverTheLimits) {
+  Clip clip = two_frame_clip(Quat::Identity(), Quat::Identity());
+  clip.source = "slow.bvh";
+  for (const double source_fps : {1e-308, 1e-6, 1e-5}) {
+    clip.fps = source_fps;  // two frames 1 / source_fps seconds apart
+    const auto out = resample(clip, 30.0);
+    ASSERT_FALSE(out) << source_fps;
+    EXPECT_EQ(out.error().kind, ErrorKind::bad_input);
+    EXPECT_EQ(out.error().file, "slow.bvh");
+    EXPECT_NE(out.error().message.find("would be more than"), std::string::npos) << out.error().message;
+  }
+  EXPECT_EQ(resampled_frame_count(2, 1e-308, 30.0), kMaxResampledFrames + 1);
+  EXPECT_EQ(resampled_frame_count(2, 0.0, 30.0), kMaxResampledFrames + 1);  // infinite span
+  // Under the frame cap but over the sample cap: 300000 frames x (30 joints + 1).
+  RawSkeleton raw;
+  raw.add("j0", -1, Vec3::Zero());
+  for (int j = 1; j < 30; ++j) raw.add("j" + std::to_string(j), j - 1, Vec3(0, 0.1, 0));
+  Clip wide;
+  wide.skeleton = std::make_shared<Skeleton>(*Skeleton::build(raw));
+  wide.frames = 2;
+  wide.translated_joints = {0};
+  wide.rotations.assign(60, Quat::Identity());
+  wide.translations.assign(2, Vec3::Zero());
+  wide.fps = 30.0 / 299999.0;
+  EXPECT_EQ(resampled_frame_count(2, wide.fps, 30.0), 300000);
+  EXPECT_FALSE(resample(wide, 30.0));
+  wide.fps = 30.0 / 9999.0;
+  EXPECT_TRUE(resample(wide, 30.0));
+  clip.fps = 1.0 / 10.0;  // the slowest BVH rate: fine
+  const auto fine = resample(clip, 30.0);
+  ASSERT_TRUE(fine) << fine.error().describe();
+  EXPECT_EQ(fine->frames, 301);
+  clip.fps = std::nan("");
+  EXPECT_FALSE(resample(clip, 30.0));
 }
 
 TEST(Resample, FrameCounts) {
