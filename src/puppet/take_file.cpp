@@ -135,6 +135,10 @@ Status validate_take(const Take& take) {
       return make_error(ErrorKind::bad_input, "sample {}: time {} does not follow {}", i, t,
                         take.times_s[i - 1]);
     }
+    if (!(t - take.times_s[0] <= kMaxTakeSeconds)) {
+      return make_error(ErrorKind::bad_input, "sample {}: time {} s is more than {} s after the first", i, t,
+                        kMaxTakeSeconds);
+    }
     const PuppetPose& p = take.poses[i];
     if (!p.torso.coeffs().allFinite() || std::abs(p.torso.norm() - 1.0) > 1e-6) {
       return make_error(ErrorKind::bad_input, "sample {}: torso quaternion is not unit length", i);
@@ -192,6 +196,12 @@ Expected<Take> parse_take(std::string_view text, const std::string& file_name) {
     if (!take.times_s.empty() && !(values[0] > take.times_s.back())) {
       return field_error(scanner, fields[0], "time {} s does not increase (the previous sample is at {} s)",
                          values[0], take.times_s.back());
+    }
+    // Times are finite (parse_double) and increasing; an hour-long span is absurd for
+    // a puppet take and would make retargeting and playback sized by it run away.
+    if (!take.times_s.empty() && !(values[0] - take.times_s.front() <= kMaxTakeSeconds)) {
+      return field_error(scanner, fields[0], "time {} s is more than {} s after the first sample ({} s)",
+                         values[0], kMaxTakeSeconds, take.times_s.front());
     }
     PuppetPose pose;
     if (!normalised_quaternion(values[1], values[2], values[3], values[4], pose.torso)) {

@@ -4,8 +4,9 @@
 // exactly the 19 column names of kTakeColumns, then at least 2 samples with strictly
 // increasing times. Quaternions are normalised on reading; a zero one is an error.
 //
-// Choices the spec leaves open: spaces or tabs around a field are ignored, and
-// lines that are empty (or only spaces) are skipped like comments.
+// Choices the spec leaves open: spaces or tabs around a field are ignored, lines
+// that are empty (or only spaces) are skipped like comments, and a take lasts at most
+// kMaxTakeSeconds.
 #pragma once
 
 #include <array>
@@ -20,6 +21,9 @@
 namespace ps {
 
 constexpr int kTakeColumnCount = 19;
+// The longest take (last time minus first): longer ones are refused at the sample
+// that passes it.
+constexpr double kMaxTakeSeconds = 3600.0;
 extern const std::array<std::string_view, kTakeColumnCount> kTakeColumns;
 
 struct Take {

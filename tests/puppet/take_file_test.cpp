@@ -112,6 +112,18 @@ TEST(TakeFileErrors, TimesMustStrictlyIncrease) {
   expect_error(kHeader + "\n" + sample(0) + sample(0.5) + sample(0.25), 4, 1, "does not increase");
 }
 
+// Finite, increasing times could still span 1e300 s, which retargeting and the
+// emulator's playback are sized by: a take lasts at most kMaxTakeSeconds.
+TEST(TakeFileErrors, AbsurdDurationsAreRefusedAtTheSample) {
+  expect_error(kHeader + "\n" + sample(0) + sample(1) + sample(1e300), 4, 1, "more than 3600 s after the first");
+  expect_error(kHeader + "\n" + sample(-2000) + sample(1600.5), 3, 1, "more than 3600 s");
+  EXPECT_TRUE(parse_take(kHeader + "\n" + sample(-1800) + sample(1800), "x.take.csv"));  // exactly an hour
+  Take take;
+  take.times_s = {0.0, 1e9};
+  take.poses.resize(2);
+  EXPECT_FALSE(validate_take(take));
+}
+
 TEST(TakeFileErrors, FewerThanTwoSamples) {
   expect_error(kHeader + "\n", 1, 0, "at least 2 samples, found 0");
   expect_error(kHeader + "\n" + sample(0) + "# the end\n", 2, 0, "at least 2 samples, found 1");
