@@ -86,10 +86,30 @@ Expected<std::vector<std::filesystem::path>> find_motion_files(
 Expected<std::map<std::string, std::string>> read_descriptions(const std::filesystem::path& path) {
   auto text = read_file(path, 64u << 20);
   if (!text) return text.take_error();
+  return parse_descriptions(*text, path.string());
+}
+
+Expected<std::map<std::string, std::string>> parse_descriptions(std::string_view text,
+                                                                const std::string& file_name) {
+  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte-order mark
   std::map<std::string, std::string> out;
-  TextScanner scanner(*text, path.string());
+  TextScanner scanner(text, file_name);
   while (scanner.next_line()) {
     const std::string_view line = scanner.line();
+    // Rejected rather than guessed at (Latin-1?): the text is stored and printed as JSON.
+    if (const std::size_t bad = invalid_utf8_at(line); bad != std::string_view::npos) {
+      return input_error(file_name, scanner.line_number(), static_cast<int>(bad) + 1,
+                         "byte 0x{:02X} is not UTF-8 (save the file as UTF-8)",
+                         static_cast<unsigned char>(line[bad]));
+    }
+    const auto control = std::find_if(line.begin(), line.end(), [](char c) {
+      return static_cast<unsigned char>(c) < 0x20 && c != '\t';
+    });
+    if (control != line.end()) {
+      return input_error(file_name, scanner.line_number(), static_cast<int>(control - line.begin()) + 1,
+                         "control byte 0x{:02X} in a description file",
+                         static_cast<unsigned char>(*control));
+    }
     if (line.empty() || line.front() == '#') continue;
     const auto tab = line.find('\t');
     if (tab == std::string_view::npos || tab == 0) {

@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/error.hpp"
@@ -68,6 +69,10 @@ Expected<std::vector<std::filesystem::path>> find_motion_files(
 // trial -> description from a tab-separated file (lines "trial<TAB>description";
 // '#' comments and a header line starting with "trial" are skipped).
 Expected<std::map<std::string, std::string>> read_descriptions(const std::filesystem::path& path);
+// The same from text: every line must be UTF-8 without control bytes (tabs apart), else
+// a bad_input error names its line and column (descriptions end up in JSON output).
+Expected<std::map<std::string, std::string>> parse_descriptions(std::string_view text,
+                                                                const std::string& file_name);
 
 // Per-file work that needs no database: read, segment, resample, model.
 Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,

@@ -1,4 +1,5 @@
 #include "app/stored_skeleton.hpp"
+#include "core/json_text.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -17,7 +18,7 @@ std::string skeleton_json(const Skeleton& skeleton, const JointMapping* mapping)
   // Only with a mapping, so that a skeleton imported without one keeps the JSON (and
   // the row) it had before mappings were stored.
   if (mapping != nullptr && !mapping->empty()) out["mapping"] = *mapping;
-  return out.dump();
+  return json_text(out);
 }
 
 Expected<StoredSkeleton> skeleton_from_json(const std::string& json) {

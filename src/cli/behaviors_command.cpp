@@ -8,6 +8,7 @@
 #include "cli/commands.hpp"
 #include "app/query_json.hpp"
 #include "index/index.hpp"
+#include "core/json_text.hpp"
 
 namespace ps::cli {
 
@@ -35,7 +36,7 @@ Run add_behaviors_command(CLI::App& app) {
     if (args->json) {
       nlohmann::json out = nlohmann::json::array();
       for (const auto& b : *behaviors) out.push_back(behavior_json(b));
-      std::printf("%s\n", out.dump(2).c_str());
+      std::printf("%s\n", json_text(out, 2).c_str());
       return 0;
     }
     std::printf("%6s  %-28s %13s %9s %9s %7s  %s\n", "id", "clip", "frames", "start_s", "end_s",
@@ -63,14 +64,13 @@ Run add_stats_command(CLI::App& app) {
     if (!stats) return report(stats.error());
     const double per_clip = stats->clips > 0 ? static_cast<double>(stats->behaviors) / stats->clips : 0;
     if (args->json) {
-      std::printf("%s\n", nlohmann::json{{"clips", stats->clips},
-                                         {"behaviors", stats->behaviors},
-                                         {"hours", stats->seconds / 3600.0},
-                                         {"behaviors_per_clip", per_clip},
-                                         {"feature_bytes", stats->feature_bytes},
-                                         {"file_bytes", stats->file_bytes}}
-                              .dump(2)
-                              .c_str());
+      const nlohmann::json out{{"clips", stats->clips},
+                               {"behaviors", stats->behaviors},
+                               {"hours", stats->seconds / 3600.0},
+                               {"behaviors_per_clip", per_clip},
+                               {"feature_bytes", stats->feature_bytes},
+                               {"file_bytes", stats->file_bytes}};
+      std::printf("%s\n", json_text(out, 2).c_str());
       return 0;
     }
     std::printf("clips               %d\n", stats->clips);

@@ -8,6 +8,7 @@
 #include "cli/commands.hpp"
 #include "features/feature_joints.hpp"
 #include "io/motion_file.hpp"
+#include "core/json_text.hpp"
 
 namespace ps::cli {
 
@@ -128,7 +129,7 @@ Run add_info_command(CLI::App& app) {
     }
     if (args->json) {
       const auto& out = args->files.size() == 1 && all.size() == 1 ? all[0] : all;
-      std::printf("%s\n", out.dump(2).c_str());
+      std::printf("%s\n", json_text(out, 2).c_str());
     }
     return status;
   };

@@ -9,6 +9,7 @@
 #include "cli/commands.hpp"
 #include "cli/device_live.hpp"
 #include "retrieval/settings.hpp"
+#include "core/json_text.hpp"
 
 namespace ps::cli {
 
@@ -139,7 +140,7 @@ Run add_query_command(CLI::App& app) {
     if (!hits) return report(hits.error());
 
     if (args->json) {
-      std::printf("%s\n", hits_json(*hits).dump(2).c_str());
+      std::printf("%s\n", json_text(hits_json(*hits), 2).c_str());
       return 0;
     }
     std::printf("%4s  %6s  %9s  %-24s %13s %8s %8s  %s\n", "rank", "id", "score", "clip", "frames",

@@ -9,6 +9,7 @@
 
 #include "core/file.hpp"
 #include "puppet/take_file.hpp"
+#include "core/json_text.hpp"
 
 namespace ps {
 
@@ -109,7 +110,7 @@ std::string format_calibration(const Calibration& c) {
                                 {"device", {{"name", c.device_name}, {"id", c.device_id}}},
                                 {"pots", pots},
                                 {"orientation_offset", {{"w", q.w()}, {"x", q.x()}, {"y", q.y()}, {"z", q.z()}}}};
-  return out.dump(2) + "\n";
+  return json_text(out, 2) + "\n";
 }
 
 Expected<Calibration> parse_calibration(std::string_view text, const std::string& file) {

@@ -15,6 +15,7 @@
 #include "puppet/take_file.hpp"
 #include "retrieval/metric.hpp"
 #include "retrieval/reference.hpp"
+#include "core/json_text.hpp"
 
 namespace ps {
 namespace {
@@ -327,7 +328,7 @@ std::string bench_json(const BenchReport& report) {
                     {"baseline_median_ms", row.baseline_median_ms ? nlohmann::json(*row.baseline_median_ms)
                                                                   : nlohmann::json(nullptr)}});
   }
-  return rows.dump(2) + "\n";
+  return json_text(rows, 2) + "\n";
 }
 
 }  // namespace ps

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "eval/evaluation.hpp"
+#include "core/json_text.hpp"
 
 namespace ps {
 namespace {
@@ -195,7 +196,7 @@ std::string eval_json(const EvalReport& report) {
                        {"top10", c.top10},
                        {"median_ms", c.median_ms}});
   }
-  return out.dump(2) + "\n";
+  return json_text(out, 2) + "\n";
 }
 
 }  // namespace ps

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/file.hpp"
+#include "core/json_text.hpp"
 
 namespace ps {
 
@@ -124,7 +125,7 @@ Expected<JointMapping> parse_joint_mapping(std::string_view text, const std::str
 }
 
 std::string joint_mapping_json(const JointMapping& mapping) {
-  return nlohmann::json(mapping).dump();
+  return json_text(nlohmann::json(mapping));
 }
 
 Expected<JointMapping> read_joint_mapping(const std::filesystem::path& path) {
