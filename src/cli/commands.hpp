@@ -36,6 +36,16 @@ std::filesystem::path resolve_input(const std::string& path);
 // side may be empty. Usage error when malformed or outside the clip.
 Expected<std::pair<int, int>> parse_frame_range(const std::string& text, int frames);
 
+// A usage error if writing `output` would overwrite `input` (the same file under
+// another spelling, through a symbolic or hard link): an atomic rename over the input
+// would replace the data being read.
+Status refuse_overwriting_input(const std::filesystem::path& output,
+                                const std::filesystem::path& input);
+
+// Adds a check to every floating-point option of the app and its subcommands that
+// the value is finite: CLI11's range checks pass "nan" (each comparison is false).
+void require_finite_numbers(CLI::App& app);
+
 // Prints "puppetsearch: <what>" to stderr and returns the kind's exit code.
 int report(const Error& error);
 

@@ -31,13 +31,17 @@ Run add_convert_command(CLI::App& app) {
   command->add_option("--range", args->range,
                       "frames START:END of the input, 0-based, END exclusive (e.g. 120:480)");
   command->add_option("--fps", args->fps, "resample to this frame rate (slerp of rotations)")
-      ->check(CLI::Range(0.001, 10000.0));
+      ->check(CLI::Range(0.1, 10000.0));  // the frame rates a BVH file may declare
   add_input_options(*command, args->input_options);
   return [args] {
     if (std::filesystem::path(args->output).extension() != ".bvh") {
       return report(make_error(ErrorKind::usage, "output '{}' must end in .bvh", args->output));
     }
-    auto clip = read_motion(resolve_input(args->input), args->input_options.read_options());
+    const auto input = resolve_input(args->input);
+    if (auto refused = refuse_overwriting_input(args->output, input); !refused) {
+      return report(refused.error());
+    }
+    auto clip = read_motion(input, args->input_options.read_options());
     if (!clip) return report(clip.error());
     Clip result = std::move(*clip);
     if (!args->range.empty()) {

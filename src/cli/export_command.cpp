@@ -51,6 +51,18 @@ Run add_export_command(CLI::App& app) {
     if (!index) return report(index.error());
     auto exported = export_behaviors(*index, args->ids, args->input.read_options());
     if (!exported) return report(exported.error());
+    // Even with --force, never over an indexed source clip (another clip may carry an
+    // exported file's name) or the index itself.
+    auto clips = index->clips();
+    if (!clips) return report(clips.error());
+    for (const auto& e : *exported) {
+      const auto path = std::filesystem::path(args->out) / e.file_name;
+      if (!std::filesystem::exists(path)) continue;
+      for (const auto& clip : *clips) {
+        if (auto refused = refuse_overwriting_input(path, clip.path); !refused) return report(refused.error());
+      }
+      if (auto refused = refuse_overwriting_input(path, args->db); !refused) return report(refused.error());
+    }
     auto written = write_exported(*exported, args->out, args->force);
     if (!written) return report(written.error());
     for (std::size_t i = 0; i < written->size(); ++i) {

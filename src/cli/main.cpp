@@ -1,6 +1,7 @@
 // puppetsearch: find motion capture clips by acting them out with a puppet.
 // This is the command line; each subcommand lives in its own file.
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
@@ -96,6 +97,35 @@ Expected<std::pair<int, int>> parse_frame_range(const std::string& text, int fra
   return std::pair{*start, *end};
 }
 
+Status refuse_overwriting_input(const std::filesystem::path& output,
+                                const std::filesystem::path& input) {
+  std::error_code ec;
+  if (!std::filesystem::exists(output, ec)) return ok();  // a new file replaces nothing
+  if (std::filesystem::equivalent(output, input, ec)) {
+    return file_error(ErrorKind::usage, output.string(),
+                      "is the input file {}: refusing to overwrite it (write to another file)",
+                      input.string());
+  }
+  return ok();
+}
+
+void require_finite_numbers(CLI::App& app) {
+  const CLI::Validator finite(
+      [](std::string& text) {
+        double value = 0;
+        if (CLI::detail::lexical_cast(text, value) && !std::isfinite(value)) {
+          return "must be a finite number, got '" + text + "'";
+        }
+        return std::string();
+      },
+      "");
+  for (CLI::Option* option : app.get_options()) {
+    if (option->get_type_name().rfind("FLOAT", 0) == 0) option->check(finite);
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    require_finite_numbers(*sub);
+  }
+}
 
 int report(const Error& error) {
   std::fprintf(stderr, "puppetsearch: %s\n", error.describe().c_str());
@@ -135,6 +165,7 @@ int main(int argc, char** argv) {
   add(&ps::cli::add_emulate_command);
   add(&ps::cli::add_calibrate_command);
   add(&ps::cli::add_record_command);
+  ps::cli::require_finite_numbers(app);
 
   try {
     app.parse(argc, argv);
