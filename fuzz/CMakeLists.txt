@@ -1,4 +1,4 @@
-# libFuzzer targets fuzz_bvh, fuzz_asf, fuzz_amc (configure with `cmake --preset fuzz`,
+# libFuzzer targets fuzz_bvh, fuzz_asf, fuzz_amc, fuzz_frames, fuzz_take, fuzz_descriptions
 # which also compiles every library with -fsanitize=fuzzer-no-link,address,undefined;
 # run them with scripts/fuzz.sh).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -19,3 +19,16 @@ target_include_directories(fuzz_frames PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(fuzz_frames PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(fuzz_frames PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_frames PRIVATE ps_device puppetsearch_warnings)
+
+# Text that comes in beside the motion files: take files (src/puppet) and import's
+# description files (src/app): fuzz_take, fuzz_descriptions.
+foreach(pair take:ps_puppet descriptions:ps_app)
+  string(REPLACE ":" ";" pair "${pair}")
+  list(GET pair 0 target)
+  list(GET pair 1 library)
+  add_executable(fuzz_${target} fuzz_${target}.cpp)
+  target_include_directories(fuzz_${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(fuzz_${target} PRIVATE ${library} puppetsearch_warnings)
+endforeach()
