@@ -89,7 +89,7 @@ TEST(RetargetErrors, BadFrameRatesTakesAndSkeletons) {
   endless.times_s = {0.0, 1e7};  // 19 years: refused, not allocated
   auto clip = retarget(endless, puppet, 60.0);
   ASSERT_FALSE(clip);
-  EXPECT_NE(clip.error().message.find("frames"), std::string::npos);
+  EXPECT_NE(clip.error().message.find("more than"), std::string::npos);
   EXPECT_FALSE(retarget(good, nullptr, 60.0));
   // A skeleton without arms cannot take a puppet pose.
   RawSkeleton raw;
