@@ -149,7 +149,12 @@ Expected<FeatureMatrix> example_features(const LoadedIndex& index, const std::fi
                       "the example lasts {:.3f} s; a query needs at least {} s", source.duration_s(),
                       kMinQuerySeconds);
   }
-  if (auto fits = check_query_duration(source.duration_s(), path.string(), "example"); !fits) return fits.take_error();
+  if (!(source.duration_s() <= kMaxQuerySeconds)) {
+    return file_error(ErrorKind::usage, path.string(),
+                      "the example lasts {:.1f} s; a query may last at most {:.0f} s (choose a span with "
+                      "--range START:END)",
+                      source.duration_s(), kMaxQuerySeconds);
+  }
   if (mapping == nullptr && !index.stored_mappings.empty()) {
     const auto stored = index.stored_mappings.find(skeleton_json(*source.skeleton));
     if (stored != index.stored_mappings.end()) mapping = &stored->second;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -46,11 +47,22 @@ json bones() {
 
 // Retargeted onto each skeleton group's skeleton (s.poser's is only for drawing);
 // settings validated against the index as every query's are (app/query_settings.hpp).
-Expected<std::vector<QueryHit>> query_take(WebServer::State& s, const Take& take,
-                                           const QuerySettings& settings) {
+// Empty when limits.max_queued_queries are already running or waiting: answer 503.
+std::optional<Expected<std::vector<QueryHit>>> query_take(WebServer::State& s, const Take& take,
+                                                          const QuerySettings& settings) {
+  struct Count {
+    std::atomic<std::size_t>& n;
+    ~Count() { n.fetch_sub(1); }
+  } count{s.queries};
+  if (s.queries.fetch_add(1) >= s.options.limits.max_queued_queries) return std::nullopt;
   const auto ix = s.current();
   std::lock_guard lock(s.query_mutex);
   return run_take_query(ix->loaded, take, settings);
+}
+
+void send_busy(const WebServer::State& s, httplib::Response& res) {
+  send_error(res, 503, fmt::format("the server is busy with {} queries (the most it queues); try again in a moment",
+                                   s.options.limits.max_queued_queries));
 }
 
 std::optional<BehaviorEntry> find_behavior(const WebServer::State::Loaded& ix, const std::string& id_text) {
@@ -188,7 +200,9 @@ void register_api(WebServer::State& state) {
     if (!settings) return send_error(res, settings.error());
     auto take = body_take(body);
     if (!take) return send_error(res, take.error());
-    auto hits = query_take(st, *take, *settings);
+    auto queried = query_take(st, *take, *settings);
+    if (!queried) return send_busy(st, res);
+    auto& hits = *queried;
     if (!hits) return send_error(res, hits.error());
     res.set_header("Server-Timing", fmt::format("query;dur={:.1f}",
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count()));
@@ -237,7 +251,9 @@ void register_api(WebServer::State& state) {
     if (!range) return send_error(res, range.error());
     auto take = take_from_frames(st.hub.between(range->from_s, range->to_s));
     if (!take) return send_error(res, take.error());
-    auto hits = query_take(st, *take, *settings);
+    auto queried = query_take(st, *take, *settings);
+    if (!queried) return send_busy(st, res);
+    auto& hits = *queried;
     if (!hits) return send_error(res, hits.error());
     const double elapsed_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "app/query.hpp"
+#include "core/json_text.hpp"
 
 namespace ps::server {
 
@@ -123,6 +124,6 @@ Expected<TimeRange> body_time_range(const json& body, double now_s) {
   return range;
 }
 
-std::string dump_json(const json& value) { return value.dump(-1, ' ', false, json::error_handler_t::replace); }
+std::string dump_json(const json& value) { return json_text(value); }
 
 }  // namespace ps::server

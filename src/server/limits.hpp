@@ -15,6 +15,9 @@ struct ConnectionLimits {
   std::size_t keep_alive_requests = 100;             // requests on one connection
   int listen_backlog = 128;
   std::size_t max_streams = 4;                       // GET /api/live/stream at once; 503 beyond
+  // Queries run one at a time; this many may run or wait their turn, 503 beyond, so
+  // a client posting many cannot hold every worker waiting for the query lock.
+  std::size_t max_queued_queries = 8;
 };
 
 }  // namespace ps::server

@@ -47,6 +47,7 @@ struct WebServer::State {
   std::atomic<std::size_t> streams{0};  // open GET /api/live/stream answers
 
   std::mutex query_mutex;  // queries, one at a time (they use the loaded models)
+  std::atomic<std::size_t> queries{0};  // running or waiting for query_mutex
 
   // The index as loaded; replaced whole when the file changes (reload.cpp), while
   // requests under way keep the copy they started with.

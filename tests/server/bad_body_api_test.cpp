@@ -34,12 +34,18 @@ TEST_F(ServerTest, InvalidUtf8AndWrongTypesAre400) {
 
 TEST_F(ServerTest, TakesLongerThanTheQueryLimitAreRefusedQuickly) {
   Take take;
-  take.times_s = {0.0, 17000.0};
+  take.times_s = {0.0, 1000.0};
   take.poses = {PuppetPose{}, PuppetPose{}};
   const json body = {{"take", format_take(take)}, {"name", "long.take.csv"}};
   const auto started = std::chrono::steady_clock::now();
   for (const char* path : {"/api/query", "/api/take/joints", "/api/live/play"}) {
-    expect_400(post(path, body), "17000.0 s; a query may last at most 120 s");
+    expect_400(post(path, body), "1000.0 s; a query may last at most 120 s");
+  }
+  // The take (0 s and 17,000 s) is past what a take file may hold at all.
+  take.times_s = {0.0, 17000.0};
+  const json longest = {{"take", format_take(take)}, {"name", "long.take.csv"}};
+  for (const char* path : {"/api/query", "/api/take/joints", "/api/live/play"}) {
+    expect_400(post(path, longest), "long.take.csv:3:1: time 17000 s is more than 3600 s after the first sample");
   }
   // Once 59 s of CPU for the query alone; a generous ceiling on a noisy machine.
   EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::seconds(10));
@@ -48,13 +54,13 @@ TEST_F(ServerTest, TakesLongerThanTheQueryLimitAreRefusedQuickly) {
 // The command line shares the limit: exit 3 with the take's duration and the limit.
 TEST_F(ServerTest, QueryCommandRefusesALongTake) {
   Take take;
-  take.times_s = {0.0, 17000.0};
+  take.times_s = {0.0, 1000.0};
   take.poses = {PuppetPose{}, PuppetPose{}};
   const auto file = dir_ / "long.take.csv";
   std::ofstream(file) << format_take(take);
   const auto run = ps::run("query --db " + (dir_ / "index.db").string() + " --take " + file.string());
   EXPECT_EQ(run.status, 3) << run.err;
-  EXPECT_NE(run.err.find("long.take.csv: the take lasts 17000.0 s; a query may last at most 120 s"),
+  EXPECT_NE(run.err.find("long.take.csv: the take lasts 1000.0 s; a query may last at most 120 s"),
             std::string::npos) << run.err;
 }
 

@@ -5,6 +5,8 @@
 #include <poll.h>
 #include <sys/socket.h>
 
+#include <atomic>
+
 #include "server/server_fixture.hpp"
 
 namespace ps::server::test {
@@ -111,6 +113,67 @@ TEST_F(ServerTest, SlowClientsAndStreamsDoNotDelayOthers) {
 
   for (const int sock : slow) ::close(sock);
   for (const int sock : streams) ::close(sock);
+  server->stop();
+  thread.join();
+}
+
+// Queries run one at a time. Many posted at once may not all wait for the query lock
+// (each would hold a worker): beyond limits.max_queued_queries they are answered 503
+// at once, and the server still answers others.
+TEST_F(ServerTest, QueriesBeyondTheQueueAreRefusedWithBusy) {
+  ServeOptions options;
+  options.db = dir_ / "index.db";
+  options.static_dir = dir_ / "page";
+  options.port = 0;
+  options.limits.max_queued_queries = 1;
+  auto created = WebServer::create(options);
+  ASSERT_TRUE(created) << created.error().describe();
+  auto& server = *created;
+  ASSERT_TRUE(server->bind());
+  std::thread thread([&] { EXPECT_TRUE(server->run()); });
+  const int port = server->port();
+  auto make_client = [&] {
+    httplib::Client c("127.0.0.1", port);
+    c.set_read_timeout(60, 0);
+    return c;
+  };
+  for (int i = 0; i < 200 && !make_client().Get("/api/info"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  // Each query a minute of a real behaviour's motion, looped: long enough to overlap.
+  auto take = parse_take(take_text_of(behaviors()[0]), "behaviour.take.csv");
+  ASSERT_TRUE(take);
+  Take minute;
+  for (int k = 0; minute.times_s.empty() || minute.times_s.back() < 60; ++k) {
+    const double t = k / 60.0;
+    minute.times_s.push_back(t);
+    minute.poses.push_back(take->poses[static_cast<std::size_t>(k) % take->poses.size()]);
+  }
+  const std::string body = nlohmann::json{{"take", format_take(minute)}, {"name", "minute.take.csv"}}.dump();
+  const httplib::Headers headers = {{"Origin", "http://127.0.0.1:" + std::to_string(port)},
+                                    {kTokenHeader, server->token()}};
+  std::atomic<int> answered{0}, busy{0};
+  std::vector<std::thread> posters;
+  for (int i = 0; i < 8; ++i) {
+    posters.emplace_back([&] {
+      auto res = make_client().Post("/api/query", headers, body, "application/json");
+      ASSERT_TRUE(res);
+      if (res->status == 200) ++answered;
+      if (res->status == 503) {
+        EXPECT_NE(res->body.find("busy"), std::string::npos) << res->body;
+        ++busy;
+      }
+    });
+  }
+  const auto started = std::chrono::steady_clock::now();
+  auto info = make_client().Get("/api/info");
+  EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::seconds(2));
+  ASSERT_TRUE(info);
+  EXPECT_EQ(info->status, 200);
+  for (auto& poster : posters) poster.join();
+  EXPECT_GE(answered.load(), 1);
+  EXPECT_GE(busy.load(), 1);
+  EXPECT_EQ(answered.load() + busy.load(), 8);
   server->stop();
   thread.join();
 }
