@@ -2,7 +2,7 @@
 # Runs every test: the unit and real-data tests under AddressSanitizer and UBSan
 # (the `dev` preset), then each fuzz target for a bounded time.
 # Environment: PUPPETSEARCH_DATA (default ../shared/mocap beside the checkout),
-# FUZZ_SECONDS per fuzz target (default 20; 0 skips fuzzing).
+# FUZZ_SECONDS per fuzz target (default 12: eight targets; 0 skips fuzzing).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -11,7 +11,7 @@ cmake --preset dev >/dev/null
 cmake --build --preset dev -j"$(nproc)"
 ctest --preset dev -j"$(nproc)" --timeout 600
 
-fuzz_seconds="${FUZZ_SECONDS:-20}"
+fuzz_seconds="${FUZZ_SECONDS:-12}"
 if [ "$fuzz_seconds" != "0" ]; then
   scripts/fuzz.sh "$fuzz_seconds"
 fi

@@ -13,16 +13,6 @@
 namespace ps {
 namespace {
 
-std::vector<std::filesystem::path> inputs_in(const std::filesystem::path& folder) {
-  std::vector<std::filesystem::path> files;
-  if (!std::filesystem::is_directory(folder)) return files;
-  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    if (entry.is_regular_file() && entry.path().filename().string().front() != '.') files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 void replay(const std::filesystem::path& file) {
   auto text = read_file(file);
   ASSERT_TRUE(text) << text.error().describe();
@@ -30,7 +20,7 @@ void replay(const std::filesystem::path& file) {
 }
 
 TEST(FuzzDescriptions, SeedsAreValidDescriptionFilesAndKeepTheContract) {
-  const auto seeds = inputs_in(test::source_dir() / "fuzz/seeds/descriptions");
+  const auto seeds = test::fuzz_inputs("seeds", "descriptions");
   ASSERT_GE(seeds.size(), 2u);
   for (const auto& file : seeds) {
     replay(file);
@@ -45,7 +35,7 @@ TEST(FuzzDescriptions, MalformedInputsGiveErrorsNotViolations) {
 }
 
 TEST(FuzzDescriptions, CrashInputsNoLongerCrash) {
-  for (const auto& file : inputs_in(test::source_dir() / "fuzz/regressions/descriptions")) replay(file);
+  for (const auto& file : test::fuzz_inputs("regressions", "descriptions")) replay(file);
 }
 
 }  // namespace

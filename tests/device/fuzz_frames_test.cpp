@@ -12,16 +12,6 @@
 namespace ps {
 namespace {
 
-std::vector<std::filesystem::path> inputs_in(const std::filesystem::path& folder) {
-  std::vector<std::filesystem::path> files;
-  if (!std::filesystem::is_directory(folder)) return files;
-  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    if (entry.is_regular_file() && entry.path().filename().string().front() != '.') files.push_back(entry.path());
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 void replay(const std::filesystem::path& file) {
   auto bytes = read_file(file);
   ASSERT_TRUE(bytes) << bytes.error().describe();
@@ -30,7 +20,7 @@ void replay(const std::filesystem::path& file) {
 }
 
 TEST(FuzzFrames, SeedsAreRealFramesAndKeepTheContract) {
-  const auto seeds = inputs_in(test::source_dir() / "fuzz/seeds/frames");
+  const auto seeds = test::fuzz_inputs("seeds", "frames");
   ASSERT_GE(seeds.size(), 4u);
   for (const auto& file : seeds) {
     replay(file);
@@ -45,7 +35,7 @@ TEST(FuzzFrames, SeedsAreRealFramesAndKeepTheContract) {
 }
 
 TEST(FuzzFrames, RegressionsKeepTheContract) {
-  for (const auto& file : inputs_in(test::source_dir() / "fuzz/regressions/frames")) replay(file);
+  for (const auto& file : test::fuzz_inputs("regressions", "frames")) replay(file);
 }
 
 }  // namespace

@@ -17,21 +17,6 @@
 namespace ps {
 namespace {
 
-namespace fs = std::filesystem;
-
-// Regular, non-hidden files of one folder, sorted; none if the folder is absent.
-std::vector<fs::path> inputs_in(const fs::path& folder) {
-  std::vector<fs::path> files;
-  if (!fs::is_directory(folder)) return files;
-  for (const auto& entry : fs::directory_iterator(folder)) {
-    if (entry.is_regular_file() && entry.path().filename().string().front() != '.') {
-      files.push_back(entry.path());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
 fuzz::Problems run(const std::string& target, std::string_view text) {
   if (target == "bvh") return fuzz::run_bvh(text);
   if (target == "asf") return fuzz::run_asf(text);
@@ -89,7 +74,7 @@ TEST(FuzzInputs, EmbeddedSkeletonHasCmuBones) {
 // Seeds are valid files on purpose: each must parse and survive the whole pipeline.
 TEST(FuzzInputs, SeedsParseAndPassThePipeline) {
   for (const char* target : kTargets) {
-    const auto files = inputs_in(test::source_dir() / "fuzz" / "seeds" / target);
+    const auto files = test::fuzz_inputs("seeds", target);
     EXPECT_GE(files.size(), 2U) << "seeds for " << target;
     for (const auto& file : files) {
       SCOPED_TRACE(file.string());
@@ -116,7 +101,7 @@ TEST(FuzzInputs, SeedsParseAndPassThePipeline) {
 TEST(FuzzRegressions, CrashInputsNoLongerCrash) {
   int replayed = 0;
   for (const char* target : kTargets) {
-    for (const auto& file : inputs_in(test::source_dir() / "fuzz" / "regressions" / target)) {
+    for (const auto& file : test::fuzz_inputs("regressions", target)) {
       SCOPED_TRACE(file.string());
       auto text = read_file(file);
       ASSERT_TRUE(text) << text.error().describe();

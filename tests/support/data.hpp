@@ -37,4 +37,17 @@ inline std::vector<std::filesystem::path> data_files(const std::string& extensio
   return files;
 }
 
+// The regular, non-hidden files of fuzz/<kind>/<target>/ in the source tree (kind
+// "seeds" or "regressions"), sorted; none when the folder is absent.
+inline std::vector<std::filesystem::path> fuzz_inputs(const std::string& kind, const std::string& target) {
+  const std::filesystem::path folder = source_dir() / "fuzz" / kind / target;
+  std::vector<std::filesystem::path> files;
+  if (!std::filesystem::is_directory(folder)) return files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.is_regular_file() && entry.path().filename().string().front() != '.') files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 }  // namespace ps::test
