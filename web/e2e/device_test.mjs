@@ -106,12 +106,17 @@ try {
 
   // The live view follows the device: the drawn pose differs between two looks.
   const look = () => page.evaluate(() => ({ joints: window.ps.live().slice(), frames: window.ps.stats.frames }));
+  // Several looks, not two: two looks a loop's period apart can catch the same pose.
   const first = await look();
   await shot('device-1');
-  await page.waitForTimeout(700);
-  const second = await look();
+  let second = first;
+  let moved = 0;
+  for (let k = 0; k < 4; ++k) {
+    await page.waitForTimeout(175);
+    second = await look();
+    moved = Math.max(moved, ...first.joints.map((v, j) => Math.abs(v - second.joints[j])));
+  }
   await shot('device-2');
-  const moved = Math.max(...first.joints.map((v, k) => Math.abs(v - second.joints[k])));
   assert.ok(moved > 0.05, `the live view moves with the device (largest joint change ${moved} m)`);
   assert.ok(second.frames - first.frames > 25, `device frames keep coming (${second.frames - first.frames} in 0.7 s)`);
   const frames = await page.evaluate(() => window.ps.stats.frameLatencyMs.slice());
