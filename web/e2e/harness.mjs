@@ -58,9 +58,11 @@ export const importIndex = (name, inputs) => {
   return db;
 };
 
-// `serve --db db` on a free port; its URL.
+// `serve --db db` on a free port; its URL. PUPPETSEARCH_WEB=DIR serves that page folder
+// instead of the one built beside the program (to try a page without a build).
 export const serve = async (db, extra = []) => {
-  const { match } = await start(['serve', '--db', db, '--port', '0', ...extra], /http:\/\/\S+/);
+  const web = process.env.PUPPETSEARCH_WEB ? ['--web', process.env.PUPPETSEARCH_WEB] : [];
+  const { match } = await start(['serve', '--db', db, '--port', '0', ...web, ...extra], /http:\/\/\S+/);
   return match[0];
 };
 
