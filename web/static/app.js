@@ -3,7 +3,10 @@
 // and BVH export. API: docs/api.md.
 import * as THREE from './three.module.js';
 import { Stage } from './view.js';
-import { VirtualPuppet, buildSliders } from './puppet.js';
+import { VirtualPuppet } from './puppet.js';
+import { mountPuppetPanel } from './puppet_panel.js';
+import { mountHandles } from './handles.js';
+import { mountTimeline } from './timeline.js';
 import { loopPreview } from './preview.js';
 
 const $ = (id) => document.getElementById(id);
@@ -15,8 +18,8 @@ async function api(path, body) {
     headers: { 'Content-Type': 'application/json', 'X-Puppetsearch-Token': token },
   };
   const res = await fetch(path, init);
-  const data = await res.json();
-  if (!res.ok) throw new Error(data.error || res.statusText);
+  const data = await res.json().catch(() => ({}));  // a 404 of an unknown path has no body
+  if (!res.ok) throw Object.assign(new Error(data.error || `${res.status} ${res.statusText}`), { status: res.status });
   return data;
 }
 
@@ -109,9 +112,8 @@ async function showDevice() {
 if ((await showDevice())?.attached) $('virtual-on').checked = false;
 setInterval(showDevice, 1000);
 
-// ---- the virtual puppet ----------------------------------------------------------
+// ---- the virtual puppet (puppet_panel.js, handles.js, timeline.js) -----------------
 const puppet = new VirtualPuppet();
-const refreshSliders = buildSliders($('sliders'), puppet, () => sendVirtual());
 let sending = false;
 async function sendVirtual() {
   if (!$('virtual-on').checked || sending) return;
@@ -119,39 +121,26 @@ async function sendVirtual() {
   try { await api('/api/live/frames', { frames: [puppet.frame()] }); } catch (e) { stats.errors.push(e.message); }
   sending = false;
 }
-setInterval(sendVirtual, 33);
+setInterval(sendVirtual, 33);  // a steady 30 Hz, as a still device would stream
+const toggleRecording = () => (recording ? stopRecording() : startRecording());
+let panel = null;
+const timeline = mountTimeline({
+  container: $('timeline'), puppet, api, playTake, lastQuery: () => lastQuery, isRecording: () => !!recording,
+  stream, onPose: () => panel.applyPose(), commit: () => panel.commit(),
+});
+const handles = mountHandles({ stage, puppet, enabled: () => $('virtual-on').checked,
+  onPose: () => panel.applyPose(), onDragEnd: () => panel.commit() });
+panel = mountPuppetPanel({ container: $('puppet-panel'), resetButton: $('virtual-reset'), puppet,
+  onPose: () => { sendVirtual(); handles.refresh(); }, record: toggleRecording, extra: timeline });
 Object.assign(window.ps, {
   puppet, live: () => stage.live.joints, lastFrame: () => lastFrame, player: () => ({ ...player, motion: undefined }),
-  screenOf: (j) => stage.screenOf(j),
-});  // a steady 30 Hz, as a still device would stream
-$('virtual-reset').addEventListener('click', () => { puppet.reset(); refreshSliders(); sendVirtual(); });
-$('virtual-on').addEventListener('change', () => { if ($('virtual-on').checked) api('/api/live/stop', {}); });
-
-// Drag a hand or foot (IK), or drag elsewhere to turn the view.
-const ends = { 5: ['l_arm', 1, 3], 6: ['r_arm', 2, 4], 11: ['l_leg', 7, 9], 12: ['r_leg', 8, 10] };
-let drag = null;
-const view = stage.renderer.domElement;
-view.addEventListener('pointerdown', (e) => {
-  const j = $('virtual-on').checked ? stage.pick(e, [5, 6, 11, 12]) : null;
-  drag = j === null ? { turn: true, x: e.clientX, y: e.clientY } : { joint: j };
-  view.setPointerCapture(e.pointerId);
+  screenOf: (j) => stage.screenOf(j), stage, toggleRecording, recording: () => !!recording,
+  history: panel.history, timeline: timeline.state, handles: handles.state,
 });
-view.addEventListener('pointermove', (e) => {
-  if (!drag) return;
-  if (drag.turn) {
-    stage.dirty = true;
-    stage.yaw -= (e.clientX - drag.x) * 0.01; stage.pitch = Math.max(-0.2, Math.min(1.2, stage.pitch + (e.clientY - drag.y) * 0.005));
-    drag.x = e.clientX; drag.y = e.clientY; return;
-  }
-  const target = stage.pointerOnPlane(e, drag.joint);
-  const J = stage.live.joints;
-  if (!target || !J) return;
-  const [limb, root, mid] = ends[drag.joint];
-  const p = (j) => new THREE.Vector3(J[3 * j], J[3 * j + 1], J[3 * j + 2]);
-  puppet.solve(limb, p(root), [p(root).distanceTo(p(mid)), p(mid).distanceTo(p(drag.joint))], target);
-  refreshSliders(); sendVirtual();
+$('virtual-on').addEventListener('change', () => {
+  if ($('virtual-on').checked) api('/api/live/stop', {});
+  handles.refresh();
 });
-view.addEventListener('pointerup', () => { drag = null; });
 
 // ---- recording and queries -------------------------------------------------------
 let recording = null;  // {from_s, timer}
@@ -221,19 +210,23 @@ for (const el of [$('method'), $('jvh'), autoLimbs, ...limbBoxes]) {
 // Upload: the take plays into the live view as a device would stream it, recorded
 // from its first frame to its last; "query whole file" ranks the file itself.
 let fileTake = null;
+// Plays a take into the live view and records it from its first frame to its last (an
+// upload, or the timeline's keyframed performance); the play's {start_s, duration_s}.
+async function playTake(take, name) {
+  $('virtual-on').checked = false;
+  const play = await api('/api/live/play', { take, name });
+  status(`playing ${name} (${play.duration_s.toFixed(1)} s)`);
+  if (recording) { clearInterval(recording.timer); recording = null; }
+  startRecording(play.start_s);
+  setTimeout(() => { stopRecording(); status(`played ${name}`); }, play.duration_s * 1000 + 100);
+  return play;
+}
 $('upload').addEventListener('change', async () => {
   const file = $('upload').files[0];
   if (!file) return;
   fileTake = await file.text();
   $('query-file').disabled = false;
-  $('virtual-on').checked = false;
-  try {
-    const play = await api('/api/live/play', { take: fileTake, name: file.name });
-    status(`playing ${file.name} (${play.duration_s.toFixed(1)} s)`);
-    if (recording) { clearInterval(recording.timer); recording = null; }
-    startRecording(play.start_s);
-    setTimeout(() => { stopRecording(); status(`played ${file.name}`); }, play.duration_s * 1000 + 100);
-  } catch (e) { status(e.message); stats.errors.push(e.message); }
+  try { await playTake(fileTake, file.name); } catch (e) { status(e.message); stats.errors.push(e.message); }
 });
 $('query-file').addEventListener('click', () => fileTake && runQuery({ take: fileTake }, performance.now()));
 

@@ -1,6 +1,6 @@
 // The virtual puppet: the 17 DOF (14 pot angles in take-file order and the torso's
-// yaw, pitch and roll), per-joint sliders, and inverse kinematics for dragging a hand
-// or foot. Limb directions follow the shared puppet model (puppet_model.hpp): left
+// yaw, pitch and roll), presets, mirroring a limb, and inverse kinematics for dragging
+// a hand or foot (the controls are puppet_panel.js). Limb directions follow the shared puppet model (puppet_model.hpp): left
 // shoulder Rz(abd)·Ry(-flex)·Rx(twist), elbow Ry(-flex), hip Rx(-flex)·Rz(abd),
 // knee Rx(flex); the right side is the mirror image through x = 0.
 import * as THREE from './three.module.js';
@@ -82,21 +82,33 @@ export class VirtualPuppet {
   }
 }
 
-// One row per DOF: name, slider, value. onChange runs after every move.
-export function buildSliders(container, puppet, onChange) {
-  const inputs = [];
-  const add = (name, lo, hi, get, set) => {
-    const label = document.createElement('label'); label.textContent = name; label.htmlFor = 'dof-' + name;
-    const input = document.createElement('input');
-    Object.assign(input, { type: 'range', min: lo, max: hi, step: 1, id: 'dof-' + name });
-    const value = document.createElement('span');
-    input.addEventListener('input', () => { set(Number(input.value)); value.textContent = input.value; onChange(); });
-    container.append(label, input, value);
-    inputs.push(() => { input.value = get(); value.textContent = Math.round(get()); });
-  };
-  ANGLES.forEach(([name, lo, hi], i) => add(name, lo, hi, () => puppet.angles[i], (v) => { puppet.angles[i] = v; }));
-  TORSO.forEach(([name, lo, hi], i) => add(name, lo, hi, () => puppet.torso[i], (v) => { puppet.torso[i] = v; }));
-  const refresh = () => inputs.forEach((f) => f());
-  refresh();
-  return refresh;
+// Where each limb's angles sit in `angles`; the right side mirrors the left through
+// x = 0 with the same angle values, so mirroring a limb is copying its numbers.
+export const LIMB_ANGLES = { left_arm: [0, 1, 2, 3], right_arm: [4, 5, 6, 7], left_leg: [8, 9, 10], right_leg: [11, 12, 13] };
+const OPPOSITE = { left_arm: 'right_arm', right_arm: 'left_arm', left_leg: 'right_leg', right_leg: 'left_leg' };
+
+// Copies limb `from` onto the other side.
+export function mirrorLimb(puppet, from) {
+  const to = LIMB_ANGLES[OPPOSITE[from]];
+  LIMB_ANGLES[from].forEach((i, k) => { puppet.angles[to[k]] = puppet.angles[i]; });
 }
+
+// Whole poses, in degrees (a limb given once applies to both sides unless one is named).
+const arm = (abd, flex = 0, twist = 0, elbow = 0) => [abd, flex, twist, elbow];
+const leg = (flex = 0, abd = 0, knee = 0) => [flex, abd, knee];
+export const PRESETS = {
+  stand: { label: 'stand', arms: [arm(-75), arm(-75)], legs: [leg(), leg()] },
+  tpose: { label: 'T-pose', arms: [arm(0), arm(0)], legs: [leg(), leg()] },
+  // Left leg forward, right arm forward (the opposite arm), the other two back.
+  walk: { label: 'start of a walk', arms: [arm(-78, -20, 0, 15), arm(-78, 30, 0, 20)], legs: [leg(28, 0, 8), leg(-15, 0, 25)] },
+  armsup: { label: 'arms up', arms: [arm(88, 0, 0, 5), arm(88, 0, 0, 5)], legs: [leg(), leg()] },
+};
+export function applyPreset(puppet, name) {
+  const p = PRESETS[name];
+  puppet.angles = [...p.arms[0], ...p.arms[1], ...p.legs[0], ...p.legs[1]];
+  puppet.torso = [0, 0, 0];
+}
+
+// A copy of the pose, and back.
+export const poseOf = (puppet) => ({ angles: puppet.angles.slice(), torso: puppet.torso.slice() });
+export function setPose(puppet, pose) { puppet.angles = pose.angles.slice(); puppet.torso = pose.torso.slice(); }

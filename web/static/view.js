@@ -83,18 +83,25 @@ export class Stage {
     const p = this.live.spheres[j].getWorldPosition(new THREE.Vector3()).project(this.camera);
     return { x: (p.x + 1) / 2 * rect.width + rect.left, y: (1 - p.y) / 2 * rect.height + rect.top };
   }
-  // The live figure's joint nearest the pointer among `candidates`, within 25 px.
-  pick(event, candidates) {
-    if (!this.live.joints) return null;
+  // The live figure's joint nearest the pointer among `candidates` and its distance in
+  // px (from the joints themselves, so it holds whatever draws them); pick() takes it
+  // within `radius` px (the puppet's handles: 40).
+  nearest(event, candidates) {
     const rect = this.renderer.domElement.getBoundingClientRect();
-    let best = null, bestD = 25;
+    const J = this.live.joints;
+    let joint = null, distance = Infinity;
+    if (!J) return { joint, distance };
     for (const j of candidates) {
-      const p = this.live.spheres[j].getWorldPosition(new THREE.Vector3()).project(this.camera);
+      const p = this.live.group.localToWorld(new THREE.Vector3(J[3 * j], J[3 * j + 1], J[3 * j + 2])).project(this.camera);
       const x = (p.x + 1) / 2 * rect.width + rect.left, y = (1 - p.y) / 2 * rect.height + rect.top;
       const d = Math.hypot(x - event.clientX, y - event.clientY);
-      if (d < bestD) { bestD = d; best = j; }
+      if (d < distance) { distance = d; joint = j; }
     }
-    return best;
+    return { joint, distance };
+  }
+  pick(event, candidates, radius = 40) {
+    const { joint, distance } = this.nearest(event, candidates);
+    return distance <= radius ? joint : null;
   }
   // The pointer's position on the plane through joint j facing the camera, in the
   // live figure's own (body-centred) coordinates.
