@@ -7,7 +7,8 @@ import { History } from './history.js';
 
 // [group id, title, [[dof name, words]...], the side a mirror copies onto]
 const GROUPS = [
-  ['torso', 'Torso', [['torso_yaw', 'turn'], ['torso_pitch', 'lean forward (+) / back'], ['torso_roll', 'lean sideways (+ right)']]],
+  ['torso', 'Torso', [['torso_yaw', 'turn', '+ to its left'], ['torso_pitch', 'lean forward / back', '+ forward'],
+    ['torso_roll', 'lean sideways', '+ to its right']]],
   ['left_arm', 'Left arm', [['l_shoulder_abd', 'raise sideways'], ['l_shoulder_flex', 'raise forward'],
     ['l_shoulder_twist', 'twist'], ['l_elbow_flex', 'bend elbow']], 'right arm'],
   ['right_arm', 'Right arm', [['r_shoulder_abd', 'raise sideways'], ['r_shoulder_flex', 'raise forward'],
@@ -66,9 +67,9 @@ export function mountPuppetPanel({ container, resetButton, puppet, onPose, recor
       m.addEventListener('click', () => { mirrorLimb(puppet, id); changed(); history.commit(); });
       legend.append(' ', m);
     }
-    for (const [name, words] of dofs) {
+    for (const [name, words, sign] of dofs) {
       const [arr, i, lo, hi] = dofOf(puppet, name);
-      const label = el('label', { htmlFor: 'dof-' + name, textContent: words });
+      const label = el('label', { htmlFor: 'dof-' + name, textContent: words, title: sign ? `degrees, ${sign}` : 'degrees' });
       const range = el('input', { type: 'range', min: lo, max: hi, step: 1, id: 'dof-' + name });
       const number = el('input', { type: 'number', min: lo, max: hi, step: 1, id: 'val-' + name, className: 'dof-value' });
       number.setAttribute('aria-label', `${title} ${words} (degrees)`);

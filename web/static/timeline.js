@@ -53,7 +53,13 @@ export function mountTimeline({ container, puppet, api, playTake, lastQuery, isR
     const chosen = state.keys[state.selected];
     state.keys.sort((a, b) => a.t - b.t);
     state.selected = chosen ? state.keys.indexOf(chosen) : -1;
-    strip.querySelectorAll('.key').forEach((k) => k.remove());
+    strip.querySelectorAll('.key, .tick').forEach((k) => k.remove());
+    // A ruler: a tick every half second, labelled every second.
+    for (let t = 0.5; t < span; t += 0.5) {
+      const tick = el('span', { className: 'tick' + (t % 1 === 0 ? ' whole' : ''), textContent: t % 1 === 0 ? `${t}s` : '' });
+      tick.style.left = `${(t / span) * 100}%`;
+      strip.append(tick);
+    }
     state.keys.forEach((k, i) => {
       const b = el('button', { type: 'button', className: 'key' + (i === state.selected ? ' selected' : '') });
       b.dataset.index = i;
@@ -95,6 +101,7 @@ export function mountTimeline({ container, puppet, api, playTake, lastQuery, isR
     if (state.selected < 0) return;
     state.keys.splice(state.selected, 1);
     state.selected = Math.min(state.selected, state.keys.length - 1);
+    state.playhead = round(lastTime() + (state.keys.length ? 0.5 : 0));
     fitSpan(); render({ focus: true }); commit();
   };
   remove.addEventListener('click', deleteSelected);
@@ -177,6 +184,7 @@ export function mountTimeline({ container, puppet, api, playTake, lastQuery, isR
       say(`playing ${frames.length} frames (${p.duration_s.toFixed(1)} s)`);
       // Afterwards the virtual puppet takes the live view back, as it had it.
       setTimeout(() => {
+        say(`played ${frames.length} frames (${p.duration_s.toFixed(1)} s): save take keeps it`);
         const on = document.getElementById('virtual-on');
         if (virtualWasOn && !on.checked) { on.checked = true; on.dispatchEvent(new Event('change')); }
       }, p.duration_s * 1000 + 400);
