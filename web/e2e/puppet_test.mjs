@@ -170,6 +170,14 @@ await main(async (failures) => {
   assert.equal(await page.evaluate(() => window.ps.recording()), false, 'Space stops recording');
   assert.equal((await angles())[0], 40, 'Space did not also press the focused "stand" button');
   await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownSpace);
+  // That live performance saves as a take too.
+  await waitFor(() => !document.getElementById('take-save').disabled);
+  const [liveDownload] = await Promise.all([page.waitForEvent('download'), page.locator('#take-save').click()]);
+  const liveTake = path.join(out, 'live-' + liveDownload.suggestedFilename());
+  await liveDownload.saveAs(liveTake);
+  const liveRows = readFileSync(liveTake, 'utf8').split('\n').filter((l) => l && !l.startsWith('#'));
+  assert.ok(liveRows[0].startsWith('time_s,') && liveRows.length > 8 && Number(liveRows.at(-1).split(',')[0]) > 0.5, `the live take has ${liveRows.length} rows`);
+  assert.ok(liveRows.slice(1).some((r) => Number(r.split(',')[9]) > 55), 'with the right arm raised in it');
 
   phase('keyframes');
   // Keyframes: down / up (arms up, legs out) / down / up.
@@ -200,6 +208,12 @@ await main(async (failures) => {
   assert.deepEqual(await times(), [0, 0.5, 0.9, 1.35]);
   await page.keyboard.press('ArrowLeft');
   assert.deepEqual(await times(), [0, 0.45, 0.9, 1.35]);
+  // Update a key from the current pose, and undo that.
+  await page.locator('#dof-torso_pitch').fill('12');
+  await page.locator('#key-update').click();
+  assert.equal(await page.evaluate(() => window.ps.timeline.keys[1].torso[1]), 12, 'key 2 updated');
+  await page.keyboard.press('Control+z');
+  assert.equal(await page.evaluate(() => window.ps.timeline.keys[1].torso[1]), 0, 'undo the update');
   // Drag the last key along the strip, then undo; add a spare key and delete it.
   const last = await page.locator('.key-strip .key').nth(3).boundingBox();
   await page.mouse.move(last.x + last.width / 2, last.y + last.height / 2);
