@@ -122,12 +122,25 @@ await main(async (failures) => {
   await page.keyboard.press('Control+z');
   assert.deepEqual(await angles(), preDrag);
 
+  // The head's handle leans the torso: dragged to the screen's left, the figure's right.
+  const headAt = await page.evaluate(() => window.ps.screenOf(13));
+  await page.mouse.move(headAt.x, headAt.y);
+  await page.mouse.down();
+  await page.mouse.move(headAt.x - 60, headAt.y + 10, { steps: 6 });
+  await page.mouse.up();
+  const torso = await page.evaluate(() => window.ps.puppet.torso.slice());
+  assert.ok(torso[2] > 10, `the torso leans to its right: ${torso}`);
+  await page.keyboard.press('Control+z');
+  assert.deepEqual(await page.evaluate(() => window.ps.puppet.torso.slice()), [0, 0, 0]);
+  await waitFor(() => Math.abs(window.ps.live()[3 * 13]) < 0.03);  // the live view upright again
+  await page.waitForTimeout(200);
+
   // A press 50 px off the nearest handle does not turn the view; one far away does.
   const near = await page.evaluate(() => {
     const h = window.ps.screenOf(11);
     for (let k = 0; k < 16; k++) {
       const p = { clientX: h.x + 50 * Math.cos(k * Math.PI / 8), clientY: h.y + 50 * Math.sin(k * Math.PI / 8) };
-      const d = window.ps.stage.nearest(p, [5, 6, 11, 12]).distance;
+      const d = window.ps.stage.nearest(p, [5, 6, 11, 12, 13]).distance;
       if (d > 45 && d < 75) return { x: p.clientX, y: p.clientY, d };
     }
     return null;

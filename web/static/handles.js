@@ -1,5 +1,6 @@
 // Handles on the live figure's hands and feet: large spheres that glow under the
-// pointer, dragged to pose the limb by inverse kinematics. A press within NEAR px of a
+// pointer, dragged to pose the limb by inverse kinematics; the head's leans the torso
+// (forward and back, sideways: the pelvis-to-head direction). A press within NEAR px of a
 // handle that misses it does nothing (a near miss must not turn the camera); only a
 // press well away from every handle, or the right button, turns the view.
 import * as THREE from './three.module.js';
@@ -8,14 +9,17 @@ const PICK = 40;  // px: a press this close takes the handle
 const NEAR = 80;  // px: closer than this, a miss is still meant for a handle
 // joint -> [limb, root joint, middle joint]
 const ENDS = { 5: ['l_arm', 1, 3], 6: ['r_arm', 2, 4], 11: ['l_leg', 7, 9], 12: ['r_leg', 8, 10] };
-const JOINTS = Object.keys(ENDS).map(Number);
+const HEAD = 13;
+const JOINTS = [...Object.keys(ENDS).map(Number), HEAD];
+const DEG = 180 / Math.PI;
+const clamp = (v, lo, hi) => Math.min(hi, Math.max(lo, v));
 
 export function mountHandles({ stage, puppet, enabled, onPose, onDragEnd }) {
   const view = stage.renderer.domElement;
   const spheres = new Map();
   for (const j of JOINTS) {
     const material = new THREE.MeshStandardMaterial({ color: 0x9fd8ff, emissive: 0x000000, transparent: true, opacity: 0.55 });
-    const s = new THREE.Mesh(new THREE.SphereGeometry(0.075, 20, 14), material);
+    const s = new THREE.Mesh(new THREE.SphereGeometry(j === HEAD ? 0.13 : 0.075, 20, 14), material);
     s.visible = false;
     stage.live.group.add(s); spheres.set(j, s);
   }
@@ -74,6 +78,13 @@ export function mountHandles({ stage, puppet, enabled, onPose, onDragEnd }) {
     const target = stage.pointerOnPlane(e, drag.joint);
     const J = stage.live.joints;
     if (!target || !J) return;
+    if (drag.joint === HEAD) {
+      // The torso turns about the pelvis (the origin): head = Rx(pitch)·Rz(roll)·up.
+      const v = target.clone().normalize();
+      puppet.torso[1] = clamp(Math.atan2(v.z, v.y) * DEG, -90, 90);
+      puppet.torso[2] = clamp(Math.asin(clamp(-v.x, -1, 1)) * DEG, -90, 90);
+      drag.moved = true; onPose(); return;
+    }
     const [limb, root, mid] = ENDS[drag.joint];
     const p = (j) => new THREE.Vector3(J[3 * j], J[3 * j + 1], J[3 * j + 2]);
     puppet.solve(limb, p(root), [p(root).distanceTo(p(mid)), p(mid).distanceTo(p(drag.joint))], target);
