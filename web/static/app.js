@@ -1,7 +1,6 @@
 // The page: live view fed by the server's stream of puppet frames, the virtual
 // puppet, recording and live queries, ranked previews, the chosen behaviour's player
 // and BVH export. API: docs/api.md.
-import * as THREE from './three.module.js';
 import { Stage } from './view.js';
 import { VirtualPuppet } from './puppet.js';
 import { mountPuppetPanel } from './puppet_panel.js';

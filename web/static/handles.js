@@ -57,6 +57,9 @@ export function mountHandles({ stage, puppet, enabled, onPose, onDragEnd }) {
     return { zone: distance <= NEAR ? 'near' : 'away', joint: null };
   };
   const cursor = (zone) => { view.dataset.cursor = zone; };
+  // For any other pointer handling on the stage (an orbit camera): a press for which
+  // this is true belongs to the handles.
+  stage.pointerClaimed = (e) => e.button !== 2 && under(e).zone !== 'away';
 
   view.addEventListener('pointerdown', (e) => {
     const u = e.button === 2 ? { zone: 'away', joint: null } : under(e);
