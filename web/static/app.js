@@ -4,7 +4,8 @@
 import * as THREE from './three.module.js';
 import { Stage } from './view.js';
 import { VirtualPuppet, buildSliders } from './puppet.js';
-import { loopPreview } from './preview.js';
+import { initResults, showResults, markChosen, resultsFilter, selectedIds, cardsShown, previewDraws } from './results.js';
+import { Replay } from './replay.js';
 
 const $ = (id) => document.getElementById(id);
 const token = document.querySelector('meta[name="ps-token"]').content;
@@ -56,6 +57,9 @@ const limbBoxes = info.limbs.map((name) => limbBox(name, name.replace('_', ' '))
 autoLimbs.addEventListener('change', () => { if (autoLimbs.checked) limbBoxes.forEach((b) => { b.checked = false; }); });
 limbBoxes.forEach((b) => b.addEventListener('change', () => { if (b.checked) autoLimbs.checked = false; }));
 const stage = new Stage($('view'), info.bones);
+const replay = new Replay(stage, $('replay'), () => {
+  player.frame = 0; player.playing = true; $('play-pause').textContent = 'pause';
+});
 const status = (text) => { $('status').textContent = text; };
 status(`${info.behaviors} behaviours`);
 
@@ -72,7 +76,8 @@ stream.addEventListener('frame', (event) => {
   }
   lastFrame = frame;
   stats.frames++;
-  stage.live.set(frame.joints);
+  replay.keep(frame);
+  if (!replay.replaying) stage.live.set(frame.joints);
   stage.afterRender(() => {
     stats.frameLatencyMs.push((serverNow() - frame.t) * 1000);
     if (stats.frameLatencyMs.length > 600) stats.frameLatencyMs.shift();
@@ -123,6 +128,9 @@ setInterval(sendVirtual, 33);
 Object.assign(window.ps, {
   puppet, live: () => stage.live.joints, lastFrame: () => lastFrame, player: () => ({ ...player, motion: undefined }),
   screenOf: (j) => stage.screenOf(j),
+  // Results (results.js) and the side-by-side replay (replay.js).
+  cards: cardsShown, selectedIds, previewDraws, stage,
+  replay: () => ({ ...replay.state(), chosenFrame: player.shown, chosenFrames: player.motion?.frames.length ?? 0 }),
 });  // a steady 30 Hz, as a still device would stream
 $('virtual-reset').addEventListener('click', () => { puppet.reset(); refreshSliders(); sendVirtual(); });
 $('virtual-on').addEventListener('change', () => { if ($('virtual-on').checked) api('/api/live/stop', {}); });
@@ -139,8 +147,7 @@ view.addEventListener('pointerdown', (e) => {
 view.addEventListener('pointermove', (e) => {
   if (!drag) return;
   if (drag.turn) {
-    stage.dirty = true;
-    stage.yaw -= (e.clientX - drag.x) * 0.01; stage.pitch = Math.max(-0.2, Math.min(1.2, stage.pitch + (e.clientY - drag.y) * 0.005));
+    stage.orbit(e.clientX - drag.x, e.clientY - drag.y);
     drag.x = e.clientX; drag.y = e.clientY; return;
   }
   const target = stage.pointerOnPlane(e, drag.joint);
@@ -160,7 +167,8 @@ let lastQuery = null;  // re-run when the metric, Jvh or limbs change
 function settings() {
   const ticked = limbBoxes.filter((b) => b.checked).map((b) => b.value).join(',');
   const limbs = autoLimbs.checked ? 'auto' : (ticked || 'all');
-  return { method: $('method').value, jvh: $('jvh').checked, limbs, top: defaults.top };
+  // 30 hits, so that ten cards remain once the formats of one trial are folded.
+  return { method: $('method').value, jvh: $('jvh').checked, limbs, top: 30, filter: resultsFilter() };
 }
 
 async function runQuery(query, endedAt) {
@@ -170,7 +178,8 @@ async function runQuery(query, endedAt) {
     const out = query.take !== undefined ? { results: await api('/api/query', { ...settings(), take: query.take }) }
       : await api('/api/live/query', { ...settings(), from_s: query.from_s, to_s: query.to_s });
     stats.lastQueryMs = performance.now() - started;
-    showResults(out.results, query.partial);
+    if (!query.partial) replay.capture(query);
+    showResults(out.results, { partial: query.partial, ms: stats.lastQueryMs });
     if (query.partial) stats.partialQueries = (stats.partialQueries || 0) + 1;
     if (endedAt !== undefined) {
       requestAnimationFrame(() => { stats.resultsShownMs.push(performance.now() - endedAt); });
@@ -183,6 +192,7 @@ async function runQuery(query, endedAt) {
 
 function startRecording(from_s = lastFrame ? lastFrame.t : serverNow()) {
   if (recording) return;
+  replay.stopReplay();
   recording = { from_s };
   $('record').classList.add('on'); $('record').textContent = '■ stop';
   // Results refresh while the performance goes on: the last 3 s, every second.
@@ -256,35 +266,17 @@ const getMotion = (id) => {
   }
   return motions.get(id);
 };
-let previews = [];
 const clipName = (path) => path.split('/').pop();
 const seconds = (frames, fps) => (frames / fps).toFixed(1);
-
-function showResults(results, partial) {
-  previews.forEach((p) => p.stop()); previews = [];
-  const list = $('results'); list.replaceChildren();
-  $('results-note').textContent = partial ? '(refreshing while you perform)' : `(${results.length}, ${stats.lastQueryMs.toFixed(0)} ms)`;
-  for (const hit of results) {
-    const li = document.createElement('li'); li.dataset.id = hit.id;
-    const canvas = document.createElement('canvas');
-    const line = (cls, text) => { const d = document.createElement('div'); d.className = cls; d.textContent = text; return d; };
-    li.append(canvas, line('rank', `#${hit.rank}  ${hit.score.toFixed(3)}`),
-      line('clip', `${clipName(hit.clip)}  ${seconds(hit.start_frame, hit.fps)}–${seconds(hit.end_frame, hit.fps)} s`),
-      line('desc', hit.description || '—'));
-    li.title = hit.description;
-    li.addEventListener('click', () => choose(hit));
-    if (stats.chosen === hit.id) li.classList.add('chosen');
-    list.append(li);
-    getMotion(hit.id).then((m) => previews.push(loopPreview(canvas, m))).catch((e) => stats.errors.push(e.message));
-  }
-  stats.results = results.length;
-}
+initResults({ getMotion, onChoose: (hit) => choose(hit), stats,
+  onFilterChange: () => { if (lastQuery && !recording) runQuery({ ...lastQuery, partial: false }); } });
 
 const player = { motion: null, frame: 0, playing: true, last: 0 };
 async function choose(hit) {
   stats.chosen = hit.id;
-  document.querySelectorAll('#results li').forEach((li) => li.classList.toggle('chosen', Number(li.dataset.id) === hit.id));
+  markChosen(hit.id);
   player.motion = await getMotion(hit.id);
+  replay.chosen(player.motion);
   player.frame = 0; player.playing = true; player.shown = -1;
   $('scrub').max = player.motion.frames.length - 1; $('scrub').disabled = false; $('play-pause').disabled = false;
   $('play-pause').textContent = 'pause';
@@ -299,9 +291,13 @@ $('scrub').addEventListener('input', () => { player.frame = Number($('scrub').va
 const tick = (now) => {
   const m = player.motion;
   if (m && m.frames.length) {
-    if (player.playing) { player.frame = (player.frame + Math.max(0, now - player.last) / 1000 * m.fps) % m.frames.length; $('scrub').value = Math.floor(player.frame); }
-    const f = Math.floor(player.frame);
-    if (f !== player.shown) { stage.chosen.set(m.frames[f]); player.shown = f; }
+    // Replaying side by side, the loop is as long as the longer of the two.
+    const length = replay.replaying ? replay.loopFrames(m) : m.frames.length;
+    if (Number($('scrub').max) !== length - 1) $('scrub').max = length - 1;
+    if (player.playing) { player.frame = (player.frame + Math.max(0, now - player.last) / 1000 * m.fps) % length; $('scrub').value = Math.floor(player.frame); }
+    const f = Math.min(m.frames.length - 1, Math.floor(player.frame));
+    if (f !== player.shown) { stage.chosen.set(m.frames[f], m.root?.[f]); player.shown = f; }
+    if (replay.replaying) replay.show(player.frame / m.fps);
     $('chosen-time').textContent = `${(f / m.fps).toFixed(2)} / ${(m.frames.length / m.fps).toFixed(2)} s`;
   }
   player.last = now;

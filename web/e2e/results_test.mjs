@@ -1,0 +1,186 @@
+// The result cards and previews end to end in headless Chromium: an index holding the
+// same CMU trials as AMC and as BVH, a take made from one of them uploaded: ten cards,
+// no trial span twice, all inside a 1280x800 window, quality and limb bars (when the
+// server sends them), previews drawn (pixels read), the text, duration and source
+// filters, keyboard choice, the performance replayed beside the chosen behaviour in
+// sync, the orbit camera, batch selection; screenshots at 1280x800 and 1920x1080 x2.
+// Checks marked SERVER-FIELD depend on the server's additions of issue #18 (quality,
+// mean_error_m, limbs, root) and are skipped, with a note, while it does not send them.
+import path from 'node:path';
+import assert from 'node:assert/strict';
+import { makeTake, out, run, importIndex, serve, launch, attach, main } from './harness.mjs';
+
+await main(async (failures) => {
+  const db = importIndex('index.db', ['cmu/asf-amc/14', 'cmu/bvh-daz/14', 'cmu/asf-amc/02', 'cmu/bvh-daz/02']);
+  const url = await serve(db);
+  const notes = [];
+  const context = await launch({ width: 1280, height: 800 });
+  const page = context.pages()[0] ?? await context.newPage();
+  const { waitFor, shot } = attach(page, failures);
+  await page.goto(url);
+  await waitFor(() => document.getElementById('status').textContent.includes('behaviours'));
+
+  // A take made from the walk 02_01 (staged as 02_01.amc and 02_01.bvh).
+  const behaviors = await page.evaluate(() => fetch('/api/behaviors').then((r) => r.json()));
+  const target = behaviors.find((b) => b.clip.endsWith('02_01.amc'));
+  assert.ok(behaviors.some((b) => b.clip.endsWith('02_01.bvh')), 'the index holds 02_01 as BVH too');
+  const takePath = path.join(out, 'walk.take.csv');
+  run(makeTake, [target.clip, String(target.start_frame), String(target.end_frame), takePath]);
+  const upload = async () => {
+    const shown = await page.evaluate(() => window.ps.stats.resultsShownMs.length);
+    await page.setInputFiles('#upload', takePath);
+    await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shown, { timeout: 30000 });
+  };
+  await upload();
+
+  // What the server sends for this performance (to know which fields to check).
+  const raw = await page.evaluate(async (take) => {
+    const token = document.querySelector('meta[name="ps-token"]').content;
+    const r = await fetch('/api/query', { method: 'POST', body: JSON.stringify({ take, top: 30 }),
+      headers: { 'Content-Type': 'application/json', 'X-Puppetsearch-Token': token } });
+    return r.json();
+  }, (await import('node:fs')).readFileSync(takePath, 'utf8'));
+  const has = (field) => raw.every((h) => h[field] !== undefined);
+  for (const f of ['quality', 'mean_error_m', 'limbs', 'stem', 'format']) if (!has(f)) notes.push(`SERVER-FIELD ${f} absent: its checks skipped`);
+
+  // Ten cards; no two of one stem whose spans overlap by more than half; the walk's
+  // AMC and BVH hits folded into one card.
+  await page.waitForTimeout(800);  // previews draw
+  const cards = await page.evaluate(() => window.ps.cards());
+  assert.equal(cards.length, 10);
+  for (let a = 0; a < cards.length; a++) {
+    for (let b = a + 1; b < cards.length; b++) {
+      const [x, y] = [cards[a], cards[b]];
+      const overlap = Math.min(x.span[1], y.span[1]) - Math.max(x.span[0], y.span[0]);
+      assert.ok(x.stem !== y.stem || overlap <= 0.5 * Math.min(x.span[1] - x.span[0], y.span[1] - y.span[0]),
+        `cards ${x.id} and ${y.id} are one trial span (${x.stem})`);
+    }
+  }
+  const walk = cards.find((c) => c.stem === '02_01');
+  assert.ok(walk && walk.also.some((h) => h.format !== walk.format), `02_01 shown once, also as the other format: ${JSON.stringify(walk)}`);
+  assert.match(await page.locator(`#results li[data-id="${walk.id}"] .also`).textContent(), /also as (AMC|BVH)/);
+  assert.ok(cards.slice(0, 3).some((c) => c.stem === '02_01'), 'the walk among the first three');
+
+  // Every card inside the 1280x800 window, none scrolled away.
+  const boxes = () => page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => li.getBoundingClientRect().toJSON()));
+  for (const box of await boxes()) {
+    assert.ok(box.width > 150 && box.x >= 0 && box.y >= 0 && box.right <= 1280 && box.bottom <= 800,
+      `card inside the viewport: ${JSON.stringify(box)}`);
+  }
+  assert.ok(await page.evaluate(() => document.documentElement.scrollHeight <= innerHeight + 1), 'the page does not scroll');
+
+  // Quality in words and limb bars (SERVER-FIELD).
+  const texts = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => ({
+    quality: li.querySelector('.quality')?.textContent, error: li.querySelector('.error')?.textContent,
+    limbs: li.querySelectorAll('.limb').length, fills: [...li.querySelectorAll('.limb .fill')].map((f) => f.style.height),
+    desc: li.querySelector('.desc').textContent, title: li.title })));
+  if (has('quality')) texts.forEach((t) => assert.match(t.quality, /^\d+% match$/));
+  if (has('mean_error_m')) texts.forEach((t) => assert.match(t.error, /^joints \d+ cm off on average$/));
+  if (has('limbs')) texts.forEach((t) => { assert.equal(t.limbs, 5); assert.ok(t.fills.every((h) => /%$/.test(h))); });
+  texts.forEach((t) => assert.ok(t.title.includes(t.desc), 'the whole description in the tooltip'));
+
+  // Previews drawn: each card's canvas holds a figure (pixels unlike the background).
+  const painted = await page.evaluate(() => [...document.querySelectorAll('#results canvas')].map((c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0; for (let k = 0; k < d.length; k += 4) if (d[k] > 120 && d[k + 1] > 80 && d[k + 2] < 90) n++;  // orange body
+    return n / (c.width * c.height);
+  }));
+  assert.ok(painted.every((f) => f > 0.005), `every preview shows its figure: ${painted.map((f) => f.toFixed(3))}`);
+  await shot('1-results-1280x800');
+
+  // Keyboard: Tab from the filters reaches the cards, arrows move, Enter chooses.
+  await page.locator('#filter-source').focus();
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement.closest('#results li') === document.querySelector('#results li')), true, 'Tab reaches the first card');
+  await page.keyboard.press('ArrowRight');
+  await page.keyboard.press('ArrowDown');
+  const focused = await page.evaluate(() => Number(document.activeElement.dataset.id));
+  assert.equal(focused, cards[3].id, 'right then down is the fourth card (two columns)');
+  await page.keyboard.press('Enter');
+  await waitFor((id) => window.ps.stats.chosen === id && window.ps.player().frame > 2, focused);
+  assert.ok(await page.locator(`#results li[data-id="${focused}"]`).evaluate((li) => li.classList.contains('chosen')));
+  await shot('2-focused-card');
+
+  // Choose the walk; replay side by side: both figures advance, the scrub drives both.
+  await page.locator(`#results li[data-id="${walk.id}"]`).focus();
+  await page.keyboard.press(' ');
+  await waitFor((id) => window.ps.stats.chosen === id, walk.id);
+  await page.locator('#replay').focus();
+  await page.keyboard.press('Enter');
+  await waitFor(() => window.ps.replay().on && window.ps.replay().performanceFrame >= 0);
+  const r1 = await page.evaluate(() => ({ ...window.ps.replay(), live: window.ps.live().slice() }));
+  await page.waitForTimeout(500);
+  const r2 = await page.evaluate(() => ({ ...window.ps.replay(), live: window.ps.live().slice() }));
+  assert.ok(r1.performanceFrames > 60, `the performance was kept: ${r1.performanceFrames} frames`);
+  assert.notEqual(r2.performanceFrame, r1.performanceFrame, 'the performance advances');
+  assert.notEqual(r2.chosenFrame, r1.chosenFrame, 'the chosen behaviour advances');
+  assert.ok(r1.live.some((v, k) => Math.abs(v - r2.live[k]) > 0.02), 'the left figure moves with the replay');
+  await shot('3-replay');
+  await page.locator('#play-pause').click();
+  await page.locator('#scrub').fill('30');  // 1 s at the index's 30 fps
+  await waitFor(() => Math.abs(window.ps.replay().performanceTime - 1) < 0.05 && window.ps.replay().chosenFrame === 30);
+  // SERVER-FIELD root: the chosen walk travels.
+  const joints = await page.evaluate((id) => fetch(`/api/behaviors/${id}/joints`).then((r) => r.json()), walk.id);
+  if (joints.root) {
+    const at = () => page.evaluate(() => window.ps.stage.chosen.group.position.clone());
+    const p0 = await at(); await page.locator('#scrub').fill('75'); await page.waitForTimeout(100);
+    const p1 = await at();
+    assert.ok(Math.hypot(p1.x - p0.x, p1.z - p0.z) > 0.5, 'the walk travels');
+  } else notes.push('SERVER-FIELD root absent: the walk stays in place');
+  await page.locator('#play-pause').click();
+
+  // The orbit camera: wheel zooms, keys zoom and reset, a background drag turns it.
+  const cam = () => page.evaluate(() => ({ zoom: window.ps.stage.zoom, yaw: window.ps.stage.yaw }));
+  const view = await page.locator('#view canvas').boundingBox();
+  await page.mouse.move(view.x + 20, view.y + view.height - 20);
+  await page.mouse.wheel(0, 300);
+  assert.ok((await cam()).zoom > 1.2, 'the wheel zooms out');
+  await page.locator('#view canvas').focus();
+  await page.keyboard.press('0');
+  await page.keyboard.press('+');
+  assert.ok(Math.abs((await cam()).zoom - 0.85) < 1e-6, '+ zooms in after 0 reset');
+  await page.mouse.move(view.x + 15, view.y + 15); await page.mouse.down();
+  await page.mouse.move(view.x + 90, view.y + 20, { steps: 5 }); await page.mouse.up();
+  assert.ok(Math.abs((await cam()).yaw - 0.25) > 0.3, 'a background drag orbits');
+  await page.mouse.dblclick(view.x + 15, view.y + 15);
+  assert.deepEqual(await cam(), { zoom: 1, yaw: 0.25 }, 'double-click resets the view');
+
+  // Batch selection.
+  await page.locator('#results li').nth(1).locator('.select input').check();
+  assert.deepEqual(await page.evaluate(() => window.ps.selectedIds()), [cards[1].id]);
+
+  // Filters: a text, a duration range and a source re-run the query; the cards obey.
+  await page.locator('#filter-text').fill('jog');
+  await waitFor(() => { const c = [...document.querySelectorAll('#results li')];
+    return c.length > 0 && c.every((li) => li.title.toLowerCase().includes('jog')); });
+  const jog = await page.evaluate(() => window.ps.cards().map((c) => c.stem));
+  assert.ok(!jog.includes('02_01') && jog.includes('02_03'), `jog: ${jog}`);
+  await shot('4-filter-jog');
+  await page.locator('#filter-text').fill('');
+  await page.locator('#filter-source').selectOption('bvh');
+  await page.locator('#filter-min').fill('2');
+  await waitFor(() => { const c = window.ps.cards();
+    return c.length > 0 && c.every((x) => x.format === 'bvh' && x.span[1] - x.span[0] >= 2); });
+  await page.locator('#filter-source').selectOption('');
+  await page.locator('#filter-min').fill('');
+  await waitFor(() => window.ps.cards().length === 10);
+
+  // A large screen (1920x1080 at scale 2, as a 4K display): ten cards fit, previews drawn.
+  assert.deepEqual(await page.evaluate(() => window.ps.stats.errors), [], 'no request failed');
+  await context.close();  // one Chromium at a time
+  const big = await launch({ width: 1920, height: 1080, scale: 2, profile: 'profile-4k' });
+  const page4k = big.pages()[0] ?? await big.newPage();
+  const at4k = attach(page4k, failures);
+  await page4k.goto(url);
+  await at4k.waitFor(() => document.getElementById('status').textContent.includes('behaviours'));
+  await page4k.setInputFiles('#upload', takePath);
+  await at4k.waitFor(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });
+  await page4k.locator('#results li').first().click();
+  await page4k.waitForTimeout(500);
+  const boxes4k = await page4k.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => li.getBoundingClientRect().toJSON()));
+  assert.equal(boxes4k.length, 10);
+  boxes4k.forEach((box) => assert.ok(box.bottom <= 1080 && box.right <= 1920, `card inside the large window: ${JSON.stringify(box)}`));
+  await at4k.shot('5-results-1920x1080x2');
+  assert.deepEqual(await page4k.evaluate(() => window.ps.stats.errors), [], 'no request failed (large screen)');
+  notes.forEach((n) => console.log(n));
+});
