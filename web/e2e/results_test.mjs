@@ -79,13 +79,19 @@ await main(async (failures) => {
   if (has('limbs')) texts.forEach((t) => { assert.equal(t.limbs, 5); assert.ok(t.fills.every((h) => /%$/.test(h))); });
   texts.forEach((t) => assert.ok(t.title.includes(t.desc), 'the whole description in the tooltip'));
 
-  // Previews drawn: each card's canvas holds a figure (pixels unlike the background).
-  const painted = await page.evaluate(() => [...document.querySelectorAll('#results canvas')].map((c) => {
+  // Previews drawn: each card's canvas holds a figure (orange pixels, 0.5% or more).
+  const painted = () => [...document.querySelectorAll('#results canvas')].map((c) => {
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-    let n = 0; for (let k = 0; k < d.length; k += 4) if (d[k] > 120 && d[k + 1] > 80 && d[k + 2] < 90) n++;  // orange body
+    let n = 0; for (let k = 0; k < d.length; k += 4) if (d[k] > 120 && d[k + 1] > 80 && d[k + 2] < 90) n++;
     return n / (c.width * c.height);
-  }));
-  assert.ok(painted.every((f) => f > 0.005), `every preview shows its figure: ${painted.map((f) => f.toFixed(3))}`);
+  });
+  await waitFor(() => [...document.querySelectorAll('#results canvas')].every((c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0; for (let k = 0; k < d.length; k += 4) if (d[k] > 120 && d[k + 1] > 80 && d[k + 2] < 90) n++;
+    return n / (c.width * c.height) > 0.005;
+  }), null, { timeout: 15000 }).catch(async (e) => { throw new Error(`${e.message}: previews ${await page.evaluate(painted)}`); });
+  const draws = await page.evaluate(() => window.ps.previewDraws());
+  assert.ok(draws.length === 10 && draws.every((n) => n > 1), `every preview plays: ${draws}`);
   await shot('1-results-1280x800');
 
   // Keyboard: Tab from the filters reaches the cards, arrows move, Enter chooses.
@@ -165,22 +171,65 @@ await main(async (failures) => {
   await page.locator('#filter-min').fill('');
   await waitFor(() => window.ps.cards().length === 10);
 
-  // A large screen (1920x1080 at scale 2, as a 4K display): ten cards fit, previews drawn.
+  // A large screen (1920x1080 at scale 2, as a 4K display): ten cards fit. Here the
+  // contract's fields are SIMULATED (added to the server's answers in the browser) where
+  // the server does not send them, so that their display is checked today: quality in
+  // words, five limb bars with the legs of a walk highlighted, and a walk that travels.
   assert.deepEqual(await page.evaluate(() => window.ps.stats.errors), [], 'no request failed');
   await context.close();  // one Chromium at a time
   const big = await launch({ width: 1920, height: 1080, scale: 2, profile: 'profile-4k' });
   const page4k = big.pages()[0] ?? await big.newPage();
   const at4k = attach(page4k, failures);
+  const simulate = (hit) => {
+    if (hit.quality !== undefined) return hit;
+    const mean = 0.02 + hit.distance * 0.6;
+    const q = (e) => Math.round(100 * Math.exp(-e / 0.15));
+    const limbs = [['left_arm', 1.3, 0.3], ['right_arm', 1.2, 0.3], ['left_leg', 0.7, 1], ['right_leg', 0.8, 0.9], ['torso', 1, 0.1]]
+      .map(([name, f, moved]) => ({ name, error_m: mean * f, quality: q(mean * f), moved }));
+    return { ...hit, mean_error_m: mean, quality: q(mean), limbs };
+  };
+  await page4k.route(/\/api\/(live\/)?query$/, async (route) => {
+    const response = await route.fetch(); const body = await response.json();
+    await route.fulfill({ response, json: Array.isArray(body) ? body.map(simulate) : { ...body, results: body.results.map(simulate) } });
+  });
+  await page4k.route(/\/api\/behaviors\/\d+\/joints$/, async (route) => {
+    const response = await route.fetch(); const body = await response.json();
+    // 1.2 m/s forward, turning slowly, for the walks; others in place.
+    const walks = body.behavior?.description === 'walk' || /02_0[12]/.test(body.behavior?.clip ?? '');
+    body.root ??= body.frames.map((_, i) => (walks ? [0.2 * Math.sin(i / 40), 0.93, 1.2 * i / body.fps, 0.004 * i] : [0, 0.93, 0, 0]));
+    await route.fulfill({ response, json: body });
+  });
   await page4k.goto(url);
   await at4k.waitFor(() => document.getElementById('status').textContent.includes('behaviours'));
   await page4k.setInputFiles('#upload', takePath);
   await at4k.waitFor(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });
+  const cards4k = await page4k.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => ({
+    quality: li.querySelector('.quality')?.textContent, error: li.querySelector('.error')?.textContent,
+    limbs: li.querySelectorAll('.limb').length, key: [...li.querySelectorAll('.limb.key .name')].map((n) => n.textContent) })));
+  cards4k.forEach((c) => {
+    assert.match(c.quality, /^\d+% match$/); assert.match(c.error, /^joints \d+ cm off on average$/); assert.equal(c.limbs, 5);
+  });
+  assert.deepEqual(cards4k[0].key, ['L leg', 'R leg'], 'the legs made the walk match');
   await page4k.locator('#results li').first().click();
-  await page4k.waitForTimeout(500);
+  await at4k.waitFor(() => window.ps.player().frame > 3);
+  const where = () => page4k.evaluate(() => ({ figure: window.ps.stage.chosen.group.position.clone(), target: window.ps.stage.target.clone() }));
+  const w0 = await where(); await page4k.waitForTimeout(700); const w1 = await where();
+  assert.ok(Math.abs(w1.figure.z - w0.figure.z) > 0.3, `the walk travels: ${w0.figure.z} -> ${w1.figure.z}`);
+  assert.ok(Math.abs(w1.target.z - w0.target.z) > 0.05, 'the camera follows');
   const boxes4k = await page4k.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => li.getBoundingClientRect().toJSON()));
   assert.equal(boxes4k.length, 10);
   boxes4k.forEach((box) => assert.ok(box.bottom <= 1080 && box.right <= 1920, `card inside the large window: ${JSON.stringify(box)}`));
   await at4k.shot('5-results-1920x1080x2');
+  await page4k.locator('#results li').nth(1).screenshot({ path: path.join(out, '5b-card-x2.png') });
+  // With every field shown, the cards still fit 1280x800, descriptions included.
+  await page4k.setViewportSize({ width: 1280, height: 800 });
+  await page4k.waitForTimeout(300);
+  const fit = await page4k.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => {
+    const box = li.getBoundingClientRect(), desc = li.querySelector('.desc').getBoundingClientRect();
+    return { bottom: box.bottom, right: box.right, descTop: desc.top, descBottom: desc.bottom, cardBottom: box.bottom };
+  }));
+  fit.forEach((f) => assert.ok(f.bottom <= 800 && f.right <= 1280 && f.descTop + 14 <= f.cardBottom, `fits: ${JSON.stringify(f)}`));
+  await at4k.shot('6-all-fields-1280x800');
   assert.deepEqual(await page4k.evaluate(() => window.ps.stats.errors), [], 'no request failed (large screen)');
   notes.forEach((n) => console.log(n));
 });

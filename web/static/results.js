@@ -128,7 +128,7 @@ function card(c, k) {
   const top = el('div', 'top');
   top.append(el('span', 'rank', `#${k + 1}`));
   if (hit.quality !== undefined) top.append(el('span', 'quality', `${Math.round(hit.quality)}% match`));
-  else top.append(el('span', 'score', `distance ${hit.distance?.toFixed(3) ?? hit.score.toFixed(3)}`));
+  else top.append(el('span', 'score', `dist. ${hit.distance?.toFixed(3) ?? hit.score.toFixed(3)}`));  // an older server
   const pick = el('label', 'select'); const box = el('input'); box.type = 'checkbox';
   box.checked = selected.has(hit.id); box.tabIndex = -1;
   box.setAttribute('aria-label', `select #${k + 1} for export`);
@@ -136,9 +136,12 @@ function card(c, k) {
   box.addEventListener('keydown', (e) => e.stopPropagation());
   box.addEventListener('change', () => { if (box.checked) selected.add(hit.id); else selected.delete(hit.id); });
   pick.append(box, 'select'); pick.addEventListener('click', (e) => e.stopPropagation());
-  top.append(pick);
   info.append(top);
-  if (hit.mean_error_m !== undefined) info.append(el('div', 'error', `joints ${Math.round(hit.mean_error_m * 100)} cm off on average`));
+  if (hit.mean_error_m !== undefined) {
+    const error = el('div', 'error', `joints ${Math.round(hit.mean_error_m * 100)} cm off on average`);
+    error.title = `after aligning the two in time, the 14 joints are ${(hit.mean_error_m * 100).toFixed(1)} cm apart on average`;
+    info.append(error);
+  }
   if (Array.isArray(hit.limbs) && hit.limbs.length) info.append(limbBars(hit.limbs));
   const [s0, s1] = spanOf(hit);
   const where = el('div', 'clip');
@@ -152,7 +155,7 @@ function card(c, k) {
   const desc = el('div', 'desc', hit.description || '—');
   info.append(desc);
   li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${hit.description || ''}`;
-  li.append(canvas, info, formats);
+  li.append(canvas, info, formats, pick);
   li.addEventListener('click', () => { focusCard(k); options.onChoose(hit); });
   c.li = li; c.box = box;
   return li;
