@@ -105,6 +105,7 @@ await main(async (failures) => {
   await page.keyboard.press('Enter');
   await waitFor((id) => window.ps.stats.chosen === id && window.ps.player().frame > 2, focused);
   assert.ok(await page.locator(`#results li[data-id="${focused}"]`).evaluate((li) => li.classList.contains('chosen')));
+  assert.match(await page.locator('#chosen-label').textContent(), /^#4 /, 'the stage names the card by its rank');
   await shot('2-focused-card');
 
   // Choose the walk; replay side by side: both figures advance, the scrub drives both.

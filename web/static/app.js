@@ -298,7 +298,7 @@ const tick = (now) => {
     const f = Math.min(m.frames.length - 1, Math.floor(player.frame));
     if (f !== player.shown) { stage.chosen.set(m.frames[f], m.root?.[f]); player.shown = f; }
     if (replay.replaying) replay.show(player.frame / m.fps);
-    $('chosen-time').textContent = `${(f / m.fps).toFixed(2)} / ${(m.frames.length / m.fps).toFixed(2)} s`;
+    $('chosen-time').textContent = `${(player.frame / m.fps).toFixed(2)} / ${(length / m.fps).toFixed(2)} s`;
   }
   player.last = now;
   requestAnimationFrame(tick);

@@ -156,7 +156,7 @@ function card(c, k) {
   info.append(desc);
   li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${hit.description || ''}`;
   li.append(canvas, info, formats, pick);
-  li.addEventListener('click', () => { focusCard(k); options.onChoose(hit); });
+  li.addEventListener('click', () => { focusCard(k); choose(c); });
   c.li = li; c.box = box;
   return li;
 }
@@ -185,6 +185,9 @@ export function showResults(results, { partial = false, ms } = {}) {
   options.stats.results = cards.length;
 }
 
+// The hit with the card's own rank (after folding), so that the page names it as the card does.
+const choose = (c) => options.onChoose({ ...c.hit, rank: cards.indexOf(c) + 1 });
+
 // One card at a time is in the Tab order (with its select box); arrows move it.
 function focusCard(k) {
   cards.forEach((c, i) => { c.li.tabIndex = i === k ? 0 : -1; c.box.tabIndex = i === k ? 0 : -1; });
@@ -201,6 +204,6 @@ function onKey(e) {
     focusCard(Math.max(0, Math.min(cards.length - 1, k + moves[e.key])));
   } else if (e.key === 'Enter' || e.key === ' ') {
     e.preventDefault(); e.stopPropagation();  // Space here chooses; it does not record
-    options.onChoose(cards[k].hit);
+    choose(cards[k]);
   }
 }
