@@ -135,6 +135,8 @@ await main(async (failures) => {
     assert.ok(Math.hypot(p1.x - p0.x, p1.z - p0.z) > 0.5, 'the walk travels');
   } else notes.push('SERVER-FIELD root absent: the walk stays in place');
   await page.locator('#play-pause').click();
+  await page.locator('#replay').click();
+  assert.equal(await page.evaluate(() => window.ps.replay().on), false, 'the replay stops');
 
   // The orbit camera: wheel zooms, keys zoom and reset, a background drag turns it.
   const cam = () => page.evaluate(() => ({ zoom: window.ps.stage.zoom, yaw: window.ps.stage.yaw }));

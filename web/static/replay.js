@@ -42,6 +42,8 @@ export class Replay {
   stopReplay() {
     if (!this.replaying) return;
     this.replaying = false; this.index = -1; this.update();
+    // Back to the live pose, also when no frame is streaming now.
+    if (this.history.length) this.stage.live.set(this.history.at(-1).joints);
   }
   // Shows the performance at t seconds from its start (its last frame once it ended).
   show(t) {

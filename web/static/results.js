@@ -155,6 +155,8 @@ function card(c, k) {
   const desc = el('div', 'desc', hit.description || '—');
   info.append(desc);
   li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${hit.description || ''}`;
+  li.setAttribute('aria-label', `#${k + 1}${hit.quality !== undefined ? `, ${Math.round(hit.quality)}% match` : ''}, ` +
+    `${c.stem} ${s0.toFixed(1)} to ${s1.toFixed(1)} s, ${c.format}${others.length ? ` and ${others.join(', ')}` : ''}: ${hit.description || ''}`);
   li.append(canvas, info, formats, pick);
   li.addEventListener('click', () => { focusCard(k); choose(c); });
   c.li = li; c.box = box;

@@ -116,13 +116,15 @@ export class Stage {
   }
   // Looks at the middle of the two figures (a hidden one where it would stand), far
   // enough for both to fit the view's width and height, and glides there, so that a
-  // walking figure is followed without jumps.
+  // walking figure is followed without jumps; once the chosen one has gone more than
+  // 4 m away, the camera follows it alone (both would be too small to judge).
   aim(dt) {
     const at = [this.live, this.chosen].map((f) => (f.body.visible ? f.group.position : f.base));
-    const mid = at[0].clone().add(at[1]).multiplyScalar(0.5);
+    const spread = at[0].distanceTo(at[1]), alone = spread > 4;
+    const mid = alone ? at[1] : at[0].clone().add(at[1]).multiplyScalar(0.5);
     const goal = new THREE.Vector3(mid.x, 0.95, mid.z);
     const half = Math.tan((this.camera.fov / 2) * Math.PI / 180);
-    const wide = (at[0].distanceTo(at[1]) + 1.4) / 2 / (half * this.camera.aspect);
+    const wide = ((alone ? 0 : spread) + 1.4) / 2 / (half * this.camera.aspect);
     const want = Math.max(1.35 / half, wide) * 1.08;
     const k = 1 - Math.exp(-dt * 3);
     this.target.lerp(goal, k);
