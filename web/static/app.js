@@ -147,7 +147,8 @@ view.addEventListener('pointerdown', (e) => {
 view.addEventListener('pointermove', (e) => {
   if (!drag) return;
   if (drag.turn) {
-    stage.orbit(e.clientX - drag.x, e.clientY - drag.y);
+    stage.dirty = true;
+    stage.yaw -= (e.clientX - drag.x) * 0.01; stage.pitch = Math.max(-0.2, Math.min(1.2, stage.pitch + (e.clientY - drag.y) * 0.005));
     drag.x = e.clientX; drag.y = e.clientY; return;
   }
   const target = stage.pointerOnPlane(e, drag.joint);
