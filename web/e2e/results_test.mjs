@@ -140,7 +140,9 @@ await main(async (failures) => {
 
   // The orbit camera: wheel zooms, keys zoom and reset, a background drag turns it.
   const cam = () => page.evaluate(() => ({ zoom: window.ps.stage.zoom, yaw: window.ps.stage.yaw }));
-  const view = await page.locator('#view canvas').boundingBox();
+  const view = await page.locator('#view').boundingBox();
+  const canvasBox = await page.locator('#view canvas').boundingBox();
+  assert.ok(Math.abs(canvasBox.height - view.height) < 2 && Math.abs(canvasBox.width - view.width) < 2, 'the canvas fills its box');
   await page.mouse.move(view.x + 20, view.y + view.height - 20);
   await page.mouse.wheel(0, 300);
   assert.ok((await cam()).zoom > 1.2, 'the wheel zooms out');

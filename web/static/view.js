@@ -65,12 +65,14 @@ export class Stage {
     this.lastRender = performance.now();
     this.controls(canvas);
     this.resize();
-    window.addEventListener('resize', () => this.resize());
+    // The view's box changes with the page's layout too (panels mounted, fonts), not only the window.
+    new ResizeObserver(() => this.resize()).observe(container);
     const loop = () => { if (this.dirty) this.render(); requestAnimationFrame(loop); };
     requestAnimationFrame(loop);
   }
   resize() {
     const w = this.container.clientWidth, h = this.container.clientHeight;
+    if (!w || !h) return;
     // At most about 2 megapixels: on a 4K screen the view stays fluid (also in software WebGL).
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, Math.max(1, Math.sqrt(2e6 / Math.max(1, w * h)))));
     this.renderer.setSize(w, h); this.camera.aspect = w / h; this.camera.updateProjectionMatrix();
