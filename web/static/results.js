@@ -110,7 +110,7 @@ function limbBars(limbs) {
       if (key) { bar.classList.add('key'); made.push(short); }
       if ((l.moved ?? 0) < 0.2 * most) bar.classList.add('still');
       bar.title = `${name.replace('_', ' ')}: ${Math.round(l.quality)}% match, ` +
-        `${Math.round(l.error_m * 100)} cm off, ${(l.moved ?? 0) >= 0.5 * most ? 'moved a lot' : 'moved little'}`;
+        `${l.error_m !== undefined ? `${Math.round(l.error_m * 100)} cm off, ` : ''}${(l.moved ?? 0) >= 0.5 * most ? 'moved a lot' : 'moved little'}`;
     }
     bar.append(track, el('span', 'name', short));
     box.append(bar);
