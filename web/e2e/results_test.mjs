@@ -112,6 +112,7 @@ await main(async (failures) => {
   await page.locator(`#results li[data-id="${walk.id}"]`).focus();
   await page.keyboard.press(' ');
   await waitFor((id) => window.ps.stats.chosen === id, walk.id);
+  assert.equal(await page.locator('#record').evaluate((b) => b.classList.contains('on')), false, 'Space on a card chooses, it does not record');
   await page.locator('#replay').focus();
   await page.keyboard.press('Enter');
   await waitFor(() => window.ps.replay().on && window.ps.replay().performanceFrame >= 0);
@@ -156,9 +157,13 @@ await main(async (failures) => {
   await page.mouse.dblclick(view.x + 15, view.y + 15);
   assert.deepEqual(await cam(), { zoom: 1, yaw: 0.25 }, 'double-click resets the view');
 
-  // Batch selection.
-  await page.locator('#results li').nth(1).locator('.select input').check();
-  assert.deepEqual(await page.evaluate(() => window.ps.selectedIds()), [cards[1].id]);
+  // Batch selection, from the keyboard: the focused card's box is the next Tab stop.
+  await page.locator('#results li').nth(1).focus();
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement.closest('#results li')?.dataset.id), String(cards[1].id));
+  await page.keyboard.press(' ');
+  await page.locator('#results li').nth(2).locator('.select input').check();
+  assert.deepEqual(await page.evaluate(() => window.ps.selectedIds()), [cards[1].id, cards[2].id]);
 
   // Filters: a text, a duration range and a source re-run the query; the cards obey.
   await page.locator('#filter-text').fill('jog');

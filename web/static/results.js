@@ -159,6 +159,7 @@ function card(c, k) {
     `${c.stem} ${s0.toFixed(1)} to ${s1.toFixed(1)} s, ${c.format}${others.length ? ` and ${others.join(', ')}` : ''}: ${hit.description || ''}`);
   li.append(canvas, info, formats, pick);
   li.addEventListener('click', () => { focusCard(k); choose(c); });
+  li.addEventListener('focus', () => rove(k));  // however it got focus, Tab goes on from here
   c.li = li; c.box = box;
   return li;
 }
@@ -176,7 +177,7 @@ export function showResults(results, { partial = false, ms } = {}) {
     : !cards.length ? (filter ? 'no result passes the filter' : 'no results')
       : `(${cards.length}${folded > 0 ? ` of ${shown.length} hits, formats folded` : ''}${ms !== undefined ? `, ${ms.toFixed(0)} ms` : ''})`;
   const current = Math.max(0, cards.findIndex((c) => c.hit.id === chosenId));
-  cards.forEach((c, k) => { c.li.tabIndex = k === current ? 0 : -1; c.box.tabIndex = k === current ? 0 : -1; });
+  rove(current);
   if (hadFocus >= 0 && cards.length) focusCard(Math.min(hadFocus, cards.length - 1));
   markChosen(chosenId);
   for (const c of cards) {
@@ -191,10 +192,8 @@ export function showResults(results, { partial = false, ms } = {}) {
 const choose = (c) => options.onChoose({ ...c.hit, rank: cards.indexOf(c) + 1 });
 
 // One card at a time is in the Tab order (with its select box); arrows move it.
-function focusCard(k) {
-  cards.forEach((c, i) => { c.li.tabIndex = i === k ? 0 : -1; c.box.tabIndex = i === k ? 0 : -1; });
-  cards[k]?.li.focus();
-}
+const rove = (k) => cards.forEach((c, i) => { c.li.tabIndex = i === k ? 0 : -1; c.box.tabIndex = i === k ? 0 : -1; });
+function focusCard(k) { rove(k); cards[k]?.li.focus(); }
 
 function onKey(e) {
   const k = cards.findIndex((c) => c.li === e.target);
