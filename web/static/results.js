@@ -182,6 +182,11 @@ export function showResults(results, { partial = false, ms } = {}) {
   markChosen(chosenId);
   for (const c of cards) {
     const canvas = c.li.querySelector('canvas');
+    // Until its motion arrives (two reads at a time), the preview says so.
+    canvas.width = canvas.clientWidth || 80; canvas.height = canvas.clientHeight || 120;
+    const ctx = canvas.getContext('2d');
+    ctx.fillStyle = '#6b7280'; ctx.font = '11px system-ui, sans-serif'; ctx.textAlign = 'center';
+    ctx.fillText('loading…', canvas.width / 2, canvas.height / 2);
     options.getMotion(c.hit.id).then((m) => { if (canvas.isConnected) previews.push(loopPreview(canvas, m)); })
       .catch((e) => options.stats.errors.push(e.message));
   }
