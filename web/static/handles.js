@@ -73,9 +73,7 @@ export function mountHandles({ stage, puppet, enabled, onPose, onDragEnd }) {
     const drag = state.drag;
     if (!drag) { const u = under(e); highlight(u.joint); cursor(u.zone); return; }
     if (drag.turn) {
-      stage.dirty = true;
-      stage.yaw -= (e.clientX - drag.x) * 0.01;
-      stage.pitch = Math.max(-0.2, Math.min(1.2, stage.pitch + (e.clientY - drag.y) * 0.005));
+      stage.orbit(e.clientX - drag.x, e.clientY - drag.y);  // the stage's camera (view.js)
       drag.x = e.clientX; drag.y = e.clientY; return;
     }
     const target = stage.pointerOnPlane(e, drag.joint);
