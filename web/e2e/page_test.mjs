@@ -153,9 +153,9 @@ try {
   await shot('6-chosen');
 
   // Change the metric: the results are ranked again.
-  const shownBefore = (await stats()).resultsShownMs.length;
+  const finalBefore = (await stats()).finalResults;
   await page.locator('#method').selectOption('msm');
-  await waitFor((n) => window.ps.stats.lastQueryMs > 0 && document.getElementById('results-note').textContent.includes('ms'), shownBefore);
+  await waitFor((n) => window.ps.stats.finalResults > n, finalBefore);
 
   // Auto recording with the virtual puppet: waving an arm starts it, holding still
   // ends it, and the results of that performance are shown.

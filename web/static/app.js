@@ -8,6 +8,8 @@ import { mountHandles } from './handles.js';
 import { mountTimeline } from './timeline.js';
 import { initResults, showResults, markChosen, resultsFilter, selectedIds, cardsShown, previewDraws } from './results.js';
 import { Replay } from './replay.js';
+import { showError, clearError, confirm, debug, setupFeedback } from './feedback.js';
+import { setupExport } from './export.js';
 
 const $ = (id) => document.getElementById(id);
 const token = document.querySelector('meta[name="ps-token"]').content;
@@ -58,6 +60,7 @@ autoLimbs.checked = defaults.limbs === 'auto';
 const limbBoxes = info.limbs.map((name) => limbBox(name, name.replace('_', ' ')));
 autoLimbs.addEventListener('change', () => { if (autoLimbs.checked) limbBoxes.forEach((b) => { b.checked = false; }); });
 limbBoxes.forEach((b) => b.addEventListener('change', () => { if (b.checked) autoLimbs.checked = false; }));
+setupFeedback();
 const stage = new Stage($('view'), info.bones);
 const replay = new Replay(stage, $('replay'), () => {
   player.frame = 0; player.playing = true; $('play-pause').textContent = 'pause';
@@ -86,12 +89,14 @@ stream.addEventListener('frame', (event) => {
   });
   autoRecord(frame);
 });
-stream.onerror = () => status('stream interrupted; retrying');
+stream.onerror = () => status('live stream interrupted; reconnecting…');
+// Figures for developers, out of the way in the debug panel.
 setInterval(() => {
   const l = stats.frameLatencyMs; if (!l.length) return;
   const sorted = [...l].sort((a, b) => a - b);
-  $('latency').textContent = `frame→screen median ${sorted[sorted.length >> 1].toFixed(1)} ms` +
-    (stats.resultsShownMs.length ? ` · results shown ${stats.resultsShownMs.at(-1).toFixed(0)} ms after the end` : '');
+  debug('frame', `frame → screen: median ${sorted[sorted.length >> 1].toFixed(1)} ms over ${sorted.length} frames`);
+  if (stats.resultsShownMs.length) debug('results', `results shown ${stats.resultsShownMs.at(-1).toFixed(0)} ms after the end of the performance`);
+  debug('clock', `clock sync round trip ${stats.clockRttMs.toFixed(1)} ms`);
 }, 1000);
 
 // ---- the puppet's connection ---------------------------------------------------------
@@ -167,22 +172,33 @@ async function runQuery(query, endedAt) {
     const out = query.take !== undefined ? { results: await api('/api/query', { ...settings(), take: query.take }) }
       : await api('/api/live/query', { ...settings(), from_s: query.from_s, to_s: query.to_s });
     stats.lastQueryMs = performance.now() - started;
+    debug('query', `last query ${stats.lastQueryMs.toFixed(0)} ms (server ${out.elapsed_ms ? out.elapsed_ms.toFixed(0) : '?'} ms)`);
+    clearError();
     if (!query.partial) replay.capture(query);
-    showResults(out.results, { partial: query.partial, ms: stats.lastQueryMs });
+    showPage(out.results, query.partial);
     if (query.partial) stats.partialQueries = (stats.partialQueries || 0) + 1;
     if (endedAt !== undefined) {
       requestAnimationFrame(() => { stats.resultsShownMs.push(performance.now() - endedAt); });
     }
   } catch (e) {
     stats.errors.push(e.message);
-    $('results-note').textContent = e.message;
+    markStale('these results are from an earlier performance: the last query failed');
+    showError(`The search failed: ${e.message}`);
   }
+}
+
+// Results that no longer answer what is being performed are marked, not left as if current.
+function markStale(why) {
+  if (!$('results').children.length) return;
+  $('results').classList.add('stale');
+  $('results-note').textContent = `(${why})`;
 }
 
 function startRecording(from_s = lastFrame ? lastFrame.t : serverNow()) {
   if (recording) return;
   replay.stopReplay();
   recording = { from_s };
+  markStale('from your previous performance; recording a new one');
   $('record').classList.add('on'); $('record').textContent = '■ stop';
   // Results refresh while the performance goes on: the last 3 s, every second.
   recording.timer = setInterval(() => {
@@ -236,7 +252,7 @@ $('upload').addEventListener('change', async () => {
   if (!file) return;
   fileTake = await file.text();
   $('query-file').disabled = false;
-  try { await playTake(fileTake, file.name); } catch (e) { status(e.message); stats.errors.push(e.message); }
+  try { await playTake(fileTake, file.name); } catch (e) { showError(`The take could not be played: ${e.message}`); stats.errors.push(e.message); }
 });
 $('query-file').addEventListener('click', () => fileTake && runQuery({ take: fileTake }, performance.now()));
 
@@ -264,6 +280,16 @@ const seconds = (frames, fps) => (frames / fps).toFixed(1);
 initResults({ getMotion, onChoose: (hit) => choose(hit), stats,
   onFilterChange: () => { if (lastQuery && !recording) runQuery({ ...lastQuery, partial: false }); } });
 
+// New results: no longer stale, the empty state only when nothing passes.
+function showPage(results, partial) {
+  showResults(results, { partial });
+  $('results').classList.remove('stale');
+  const none = cardsShown().length === 0;
+  $('empty').hidden = !none;
+  if (none && !partial) $('empty').textContent = 'Nothing in the library passes the filters: loosen them and perform again.';
+  if (!partial) stats.finalResults = (stats.finalResults || 0) + 1;
+}
+
 const player = { motion: null, frame: 0, playing: true, last: 0 };
 async function choose(hit) {
   stats.chosen = hit.id;
@@ -274,9 +300,30 @@ async function choose(hit) {
   $('scrub').max = player.motion.frames.length - 1; $('scrub').disabled = false; $('play-pause').disabled = false;
   $('play-pause').textContent = 'pause';
   $('chosen-label').textContent = `#${hit.rank} ${clipName(hit.clip)} ${seconds(hit.start_frame, hit.fps)}–${seconds(hit.end_frame, hit.fps)} s: ${hit.description}`;
-  $('export').href = `/api/behaviors/${hit.id}/bvh`; $('export').classList.remove('disabled');
-  $('export').setAttribute('download', `behavior-${hit.id}.bvh`);
+  chosenHit = hit;
+  for (const id of ['export', 'trim-in', 'trim-out', 'set-in', 'set-out']) $(id).disabled = false;
+  exporter.reset();
 }
+
+// ---- export --------------------------------------------------------------------------
+let chosenHit = null;
+const exporter = setupExport({
+  chosen: () => (chosenHit && player.motion ? { hit: chosenHit, frames: player.motion.frames.length, fps: player.motion.fps } : null),
+  selected: () => selectedIds(),
+  feedback: { confirm, showError },
+  onExported: (names) => { stats.exported = (stats.exported || []).concat(names); },
+});
+window.ps.exporter = exporter;
+$('set-in').addEventListener('click', () => exporter.setIn(Math.floor(player.frame)));
+$('set-out').addEventListener('click', () => exporter.setOut(Math.floor(player.frame) + 1));
+document.addEventListener('keydown', (e) => {
+  if (e.target.closest('input[type=text], input[type=search], input[type=number], textarea, select') || e.ctrlKey || e.metaKey || e.altKey) return;
+  if (e.key === 'i' && chosenHit) exporter.setIn(Math.floor(player.frame));
+  if (e.key === 'o' && chosenHit) exporter.setOut(Math.floor(player.frame) + 1);
+});
+document.addEventListener('change', (e) => {
+  if (e.target.closest('#results')) $('export-selected').disabled = selectedIds().length === 0;
+});
 $('play-pause').addEventListener('click', () => {
   player.playing = !player.playing; $('play-pause').textContent = player.playing ? 'pause' : 'play';
 });

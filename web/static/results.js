@@ -164,7 +164,7 @@ function card(c, k) {
   return li;
 }
 
-export function showResults(results, { partial = false, ms } = {}) {
+export function showResults(results, { partial = false } = {}) {
   previews.forEach((p) => p.stop()); previews = [];
   const filter = resultsFilter();
   const shown = results.filter((h) => passes(h, filter));
@@ -175,7 +175,7 @@ export function showResults(results, { partial = false, ms } = {}) {
   const folded = shown.length - cards.length;
   $('results-note').textContent = partial ? '(refreshing while you perform)'
     : !cards.length ? (filter ? 'no result passes the filter' : 'no results')
-      : `(${cards.length}${folded > 0 ? ` of ${shown.length} hits, formats folded` : ''}${ms !== undefined ? `, ${ms.toFixed(0)} ms` : ''})`;
+      : `(${cards.length} best${folded > 0 ? `; ${folded} other formats of the same takes folded in` : ''})`;
   const current = Math.max(0, cards.findIndex((c) => c.hit.id === chosenId));
   rove(current);
   if (hadFocus >= 0 && cards.length) focusCard(Math.min(hadFocus, cards.length - 1));
