@@ -2,6 +2,7 @@
 // `query --json` and the web API alike.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -11,8 +12,14 @@
 
 namespace ps {
 
-// {id, clip, start_frame, end_frame (source frames, end exclusive), fps, duration_s,
-// description}
+// The source clip's file name without folder and extension ("14_06"), and its format:
+// the extension in lower case without the dot ("amc", "bvh"). The same trial staged in
+// two formats shares the stem.
+std::string behavior_stem(const BehaviorEntry& behavior);
+std::string behavior_format(const BehaviorEntry& behavior);
+
+// {id, clip, stem, format, start_frame, end_frame (source frames, end exclusive), fps,
+// duration_s, description}
 nlohmann::json behavior_json(const BehaviorEntry& behavior);
 // behavior_json's fields and rank (1-based), score (higher is better) and distance
 // (the metric's D, lower is better).

@@ -65,6 +65,16 @@ Expected<FeatureExtractor> FeatureExtractor::create(std::shared_ptr<const Skelet
 }
 
 void FeatureExtractor::run(const Clip& clip, int first, Eigen::Ref<FeatureMatrix> out) const {
+  run_frames(clip, first, out, nullptr);
+}
+
+void FeatureExtractor::run(const Clip& clip, int first, Eigen::Ref<FeatureMatrix> out,
+                           Eigen::Ref<Eigen::MatrixX4f> roots) const {
+  run_frames(clip, first, out, &roots);
+}
+
+void FeatureExtractor::run_frames(const Clip& clip, int first, Eigen::Ref<FeatureMatrix> out,
+                                  Eigen::Ref<Eigen::MatrixX4f>* roots) const {
   const Skeleton& s = *skeleton_;
   const auto parents = s.parents();
   const auto offsets = s.offsets_m();
@@ -110,6 +120,14 @@ void FeatureExtractor::run(const Clip& clip, int first, Eigen::Ref<FeatureMatrix
     }
     const Mat3 body_R_world = body_frame_from_root(rot[root_slot], rest_forward_, rest_left_);
     const Vec3 origin = pos[root_slot];
+    if (roots != nullptr) {
+      // Row 2 of body_R_world is the facing direction (sin h, 0, cos h) in the world.
+      const double heading = std::atan2(body_R_world(2, 0), body_R_world(2, 2));
+      (*roots)(row, 0) = static_cast<float>(origin.x());
+      (*roots)(row, 1) = static_cast<float>(origin.y());
+      (*roots)(row, 2) = static_cast<float>(origin.z());
+      (*roots)(row, 3) = static_cast<float>(heading);
+    }
     float* dst = out.row(row).data();
     for (int k = 0; k < kFeatureJointCount; ++k) {
       const Vec3 p = body_R_world * (pos[feature_slots[k]] - origin);

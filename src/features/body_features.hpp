@@ -37,8 +37,17 @@ class FeatureExtractor {
   // (out.cols() == kFeatureDims). The clip must use this extractor's skeleton.
   void run(const Clip& clip, int first, Eigen::Ref<FeatureMatrix> out) const;
   FeatureMatrix run(const Clip& clip) const;
+  // The same, and each frame's body-centred frame in the world (`roots`, frames x 4:
+  // the root's world position x, y, z in metres and its heading in radians about +Y,
+  // 0 facing +Z), which the features leave out: world joint = Ry(heading) * feature
+  // joint + position. For previews in which walks travel.
+  void run(const Clip& clip, int first, Eigen::Ref<FeatureMatrix> out,
+           Eigen::Ref<Eigen::MatrixX4f> roots) const;
 
  private:
+  void run_frames(const Clip& clip, int first, Eigen::Ref<FeatureMatrix> out,
+                  Eigen::Ref<Eigen::MatrixX4f>* roots) const;
+
   std::shared_ptr<const Skeleton> skeleton_;
   FeatureJointMap map_;
   Vec3 rest_forward_ = Vec3::UnitZ();

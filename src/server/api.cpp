@@ -9,9 +9,11 @@
 #include <fmt/format.h>
 
 #include "app/export.hpp"
+#include "app/preview.hpp"
 #include "app/query_json.hpp"
 #include "app/query_settings.hpp"
 #include "server/body.hpp"
+#include "server/results.hpp"
 #include "io/bvh.hpp"
 #include "io/motion_file.hpp"
 #include "retrieval/settings.hpp"
@@ -46,18 +48,34 @@ json bones() {
 }
 
 // Retargeted onto each skeleton group's skeleton (s.poser's is only for drawing);
-// settings validated against the index as every query's are (app/query_settings.hpp).
-// Empty when limits.max_queued_queries are already running or waiting: answer 503.
-std::optional<Expected<std::vector<QueryHit>>> query_take(WebServer::State& s, const Take& take,
-                                                          const QuerySettings& settings) {
+// settings validated against the index as every query's are (app/query_settings.hpp),
+// the behaviours narrowed by `filter` (results.hpp). Empty when
+// limits.max_queued_queries are already running or waiting: answer 503.
+struct Answered {
+  std::shared_ptr<WebServer::State::Loaded> ix;  // the index the query ran on
+  Expected<std::vector<QueryHit>> hits;
+};
+std::optional<Answered> query_take(WebServer::State& s, const Take& take, const QuerySettings& settings,
+                                   const ResultFilter& filter) {
   struct Count {
     std::atomic<std::size_t>& n;
     ~Count() { n.fetch_sub(1); }
   } count{s.queries};
   if (s.queries.fetch_add(1) >= s.options.limits.max_queued_queries) return std::nullopt;
-  const auto ix = s.current();
+  auto ix = s.current();
   std::lock_guard lock(s.query_mutex);
-  return run_take_query(ix->loaded, take, settings);
+  auto hits = filtered_query([&](int top) {
+    QuerySettings asked = settings;
+    asked.top = top;
+    return run_take_query(ix->loaded, take, asked);
+  }, filter, settings.top);
+  return Answered{std::move(ix), std::move(hits)};
+}
+
+// The hits for the page, each explained against the take on the query skeleton.
+json page_hits(const Answered& answered, const Take& take) {
+  auto performance = take_features(answered.ix->loaded, take);
+  return explained_hits_json(answered.ix->loaded, performance ? &*performance : nullptr, *answered.hits);
 }
 
 void send_busy(const WebServer::State& s, httplib::Response& res) {
@@ -71,6 +89,29 @@ std::optional<BehaviorEntry> find_behavior(const WebServer::State::Loaded& ix, c
     if (b.id == id) return b;
   }
   return std::nullopt;
+}
+
+// A trim's source frames [from, to) from the query string, inside the behaviour and
+// at least two frames long; a usage error (400) saying what is wrong otherwise.
+Expected<std::pair<int, int>> trim_span(const httplib::Request& req, const BehaviorEntry& b) {
+  const auto frame = [&](const char* name, int fallback) -> Expected<int> {
+    if (!req.has_param(name)) return fallback;
+    const std::string text = req.get_param_value(name);
+    if (text.empty() || text.size() > 9 || text.find_first_not_of("0123456789") != std::string::npos) {
+      return make_error(ErrorKind::usage, "\"{}\" must be a source frame number, not '{}'", name, text);
+    }
+    return std::stoi(text);
+  };
+  auto from = frame("from", b.start_frame);
+  if (!from) return from.take_error();
+  auto to = frame("to", b.end_frame);
+  if (!to) return to.take_error();
+  if (*from < b.start_frame || *to > b.end_frame || *to - *from < 2) {
+    return make_error(ErrorKind::usage,
+                      "the trim {}-{} must lie inside the behaviour's source frames {}-{} and hold at least 2 frames",
+                      *from, *to, b.start_frame, b.end_frame);
+  }
+  return std::pair{*from, *to};
 }
 
 json frame_json(const WebServer::State& s, const PuppetFrame& frame) {
@@ -167,8 +208,26 @@ void register_api(WebServer::State& state) {
       }
       if (!data) return send_error(res, data.error());
       std::string text = joints_json(data->features, ix->loaded.feature_fps);
-      text.pop_back();  // '}': the behaviour goes in too
-      text += ",\"behavior\":" + dump_json(behavior_json(*behavior)) + "}";
+      text.pop_back();  // '}': the behaviour and its root path go in too
+      text += ",\"behavior\":" + dump_json(behavior_json(*behavior));
+      // Where the body goes (walks travel); without its source clip the preview
+      // stays in place rather than failing.
+      Expected<Eigen::MatrixX4f> root = make_error(ErrorKind::internal, "no root path");
+      {
+        std::lock_guard lock(ix->index_mutex);
+        root = behavior_root_path(ix->loaded, ix->index, behavior->id, static_cast<int>(data->features.rows()));
+      }
+      if (root) {
+        text += ",\"root\":[";
+        for (Eigen::Index f = 0; f < root->rows(); ++f) {
+          text += fmt::format("{}[{:.3f},{:.3f},{:.3f},{:.4f}]", f == 0 ? "" : ",", (*root)(f, 0), (*root)(f, 1),
+                              (*root)(f, 2), (*root)(f, 3));
+        }
+        text += "]";
+      } else {
+        text += ",\"root_error\":" + dump_json(root.error().describe());
+      }
+      text += "}";
       body = std::make_shared<const std::string>(std::move(text));
       std::lock_guard lock(ix->index_mutex);
       if (ix->previews.size() >= kPreviewCacheSize) ix->previews.erase(ix->previews.begin());
@@ -190,6 +249,18 @@ void register_api(WebServer::State& state) {
     }
     if (!exported) return send_error(res, exported.error());
     const ExportedBehavior& out = exported->front();
+    // ?from=F&to=T: source frames [F, T) inside the behaviour (trim handles).
+    if (req.has_param("from") || req.has_param("to")) {
+      auto span = trim_span(req, out.behavior);
+      if (!span) return send_error(res, span.error());
+      auto cut = slice(out.clip, span->first - out.behavior.start_frame, span->second - out.behavior.start_frame);
+      if (!cut) return send_error(res, cut.error());
+      BehaviorEntry trimmed = out.behavior;
+      trimmed.start_frame = span->first;
+      trimmed.end_frame = span->second;
+      res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"", export_file_name(trimmed)));
+      return res.set_content(format_bvh(*cut), "application/octet-stream");
+    }
     res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"", out.file_name));
     res.set_content(format_bvh(out.clip), "application/octet-stream");
   });
@@ -198,15 +269,16 @@ void register_api(WebServer::State& state) {
     const auto started = std::chrono::steady_clock::now();
     auto settings = query_settings_from_json(body);
     if (!settings) return send_error(res, settings.error());
+    auto filter = body_filter(body);
+    if (!filter) return send_error(res, filter.error());
     auto take = body_take(body);
     if (!take) return send_error(res, take.error());
-    auto queried = query_take(st, *take, *settings);
+    auto queried = query_take(st, *take, *settings, *filter);
     if (!queried) return send_busy(st, res);
-    auto& hits = *queried;
-    if (!hits) return send_error(res, hits.error());
+    if (!queried->hits) return send_error(res, queried->hits.error());
     res.set_header("Server-Timing", fmt::format("query;dur={:.1f}",
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count()));
-    send_json(res, hits_json(*hits));
+    send_json(res, page_hits(*queried, *take));
   }));
 
   http.Post("/api/take/joints", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
@@ -247,18 +319,40 @@ void register_api(WebServer::State& state) {
     const auto started = std::chrono::steady_clock::now();
     auto settings = query_settings_from_json(body);
     if (!settings) return send_error(res, settings.error());
+    auto filter = body_filter(body);
+    if (!filter) return send_error(res, filter.error());
     auto range = body_time_range(body, host_now_s());
     if (!range) return send_error(res, range.error());
     auto take = take_from_frames(st.hub.between(range->from_s, range->to_s));
     if (!take) return send_error(res, take.error());
-    auto queried = query_take(st, *take, *settings);
+    auto queried = query_take(st, *take, *settings, *filter);
     if (!queried) return send_busy(st, res);
-    auto& hits = *queried;
-    if (!hits) return send_error(res, hits.error());
+    if (!queried->hits) return send_error(res, queried->hits.error());
+    json results = page_hits(*queried, *take);
     const double elapsed_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
     send_json(res, {{"frames", take->samples()}, {"duration_s", take->times_s.back()},
-                    {"elapsed_ms", elapsed_ms}, {"results", hits_json(*hits)}});
+                    {"elapsed_ms", elapsed_ms}, {"results", std::move(results)}});
+  }));
+
+  // The live frames from from_s to to_s as a take file: save a performance.
+  http.Post("/api/live/take", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
+    auto range = body_time_range(body, host_now_s());
+    if (!range) return send_error(res, range.error());
+    auto take = take_from_frames(st.hub.between(range->from_s, range->to_s));
+    if (!take) return send_error(res, take.error());
+    if (auto fits = check_query_duration(*take); !fits) return send_error(res, fits.error());
+    send_json(res, {{"take", format_take(*take)}, {"samples", take->samples()},
+                    {"duration_s", take->times_s.back() - take->times_s.front()}});
+  }));
+
+  // A performance made on the page (timed poses) as a take file, written by the one
+  // take writer, to play, query or save.
+  http.Post("/api/take/format", with_body(s, [](WebServer::State&, const json& body, httplib::Response& res) {
+    auto take = body_timed_frames(body);
+    if (!take) return send_error(res, take.error());
+    send_json(res, {{"take", format_take(*take)}, {"samples", take->samples()},
+                    {"duration_s", take->times_s.back() - take->times_s.front()}});
   }));
 
   // Server-sent events: one "frame" event per live frame, from the newest one on.

@@ -101,6 +101,34 @@ Expected<std::vector<PuppetPose>> body_frames(const json& body) {
   return poses;
 }
 
+Expected<Take> body_timed_frames(const json& body) {
+  const auto frames = body.find("frames");
+  if (frames == body.end() || !frames->is_array() || frames->size() < 2 || frames->size() > kMaxTimedFrames) {
+    return make_error(ErrorKind::usage, "the body needs \"frames\": 2 to {} {{t, angles, torso}} objects",
+                      kMaxTimedFrames);
+  }
+  Take take;
+  take.source = "performance";
+  for (std::size_t i = 0; i < frames->size(); ++i) {
+    const json& item = (*frames)[i];
+    auto pose = pose_from_json(item, i);
+    if (!pose) return pose.take_error();
+    const auto t = item.find("t");
+    if (t == item.end() || !t->is_number() || !std::isfinite(t->get<double>())) {
+      return make_error(ErrorKind::usage, "frames[{}].t must be a number of seconds", i);
+    }
+    if (!take.times_s.empty() && !(t->get<double>() > take.times_s.back())) {
+      return make_error(ErrorKind::usage, "frames[{}].t ({}) is not after the frame before it ({})", i,
+                        t->get<double>(), take.times_s.back());
+    }
+    take.times_s.push_back(t->get<double>());
+    take.poses.push_back(*pose);
+  }
+  if (auto valid = validate_take(take); !valid) return valid.take_error();
+  if (auto fits = check_query_duration(take); !fits) return fits.take_error();
+  return take;
+}
+
 Expected<TimeRange> body_time_range(const json& body, double now_s) {
   TimeRange range{0, now_s};
   if (body.contains("to_s")) {

@@ -26,6 +26,12 @@ Expected<Take> body_take(const nlohmann::json& body);
 constexpr std::size_t kMaxPostedFrames = 1000;
 Expected<std::vector<PuppetPose>> body_frames(const nlohmann::json& body);
 
+// "frames": {t (seconds, strictly increasing), angles: [14 numbers], torso: [w, x, y,
+// z]}, up to kMaxTimedFrames (a query's longest duration at 60 Hz): a performance made
+// on the page (keyframes played back), as a take that validate_take accepts.
+constexpr std::size_t kMaxTimedFrames = 7200;
+Expected<Take> body_timed_frames(const nlohmann::json& body);
+
 // A /api/live/query body's time range (host seconds): "to_s" (default now_s), and
 // "from_s" or "seconds" before it (default 3).
 struct TimeRange {
