@@ -26,16 +26,6 @@ await main(async (failures) => {
   await waitFor(() => window.ps.stats.frames > 10);
   const t0 = Date.now();
   const phase = (name) => console.log(`${((Date.now() - t0) / 1000).toFixed(1)} s: ${name}`);
-  // UNTIL the server has POST /api/take/format and /api/live/take (session 8's contract),
-  // the page writes take text itself after their 404, which Chromium logs as a console
-  // error: only then are those messages forgiven (at the end). Make it strict once merged.
-  const serverWritesTakes = await page.evaluate(async () => {
-    const token = document.querySelector('meta[name="ps-token"]').content;
-    const r = await fetch('/api/take/format', { method: 'POST', body: JSON.stringify({ frames: [] }),
-      headers: { 'Content-Type': 'application/json', 'X-Puppetsearch-Token': token } });
-    return r.status !== 404;
-  });
-
   // Words, grouped by limb, the torso's controls in sight without scrolling.
   assert.equal(await page.locator('label[for=dof-l_shoulder_abd]').textContent(), 'raise sideways');
   assert.equal(await page.locator('label[for=dof-r_knee_flex]').textContent(), 'bend knee');
@@ -258,6 +248,8 @@ await main(async (failures) => {
   const stem = (b) => b.stem ?? path.basename(b.clip).replace(/\.[^.]*$/, '');
   assert.ok(hits.some((b) => jumpingJacks.includes(stem(b))), `a jumping jacks trial (${jumpingJacks}) among ${hits.map(stem)}`);
   assert.ok(hits.some((b) => /jumping jacks/.test(b.description)), 'its description says jumping jacks');
+  // The server wrote the keys' take (POST /api/take/format): nothing shows as an error.
+  assert.ok(await page.evaluate(() => document.getElementById('error').hidden), 'no error banner after playing the keys');
   await page.waitForTimeout(500);
   await shot('6-results');
 
@@ -295,7 +287,4 @@ await main(async (failures) => {
   await waitFor(() => window.ps.handles.hover === 12);
   await shot('7-hidpi');
   phase('the 1920x1080x2 page');
-  if (!serverWritesTakes) {
-    for (let i = failures.length - 1; i >= 0; i--) if (/status of 404/.test(failures[i])) failures.splice(i, 1);
-  }
 });

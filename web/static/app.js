@@ -135,7 +135,7 @@ const toggleRecording = () => (recording ? stopRecording() : startRecording());
 let panel = null;
 const timeline = mountTimeline({
   container: $('timeline'), puppet, api, playTake, lastQuery: () => lastQuery, isRecording: () => !!recording,
-  stream, onPose: () => panel.applyPose(), commit: () => panel.commit(),
+  onPose: () => panel.applyPose(), commit: () => panel.commit(),
 });
 const handles = mountHandles({ stage, puppet, enabled: () => $('virtual-on').checked,
   onPose: () => panel.applyPose(), onDragEnd: () => panel.commit() });

@@ -1,7 +1,6 @@
 // Keyframed poses into a performance: the 14 angles by Catmull-Rom through the keys
 // (smooth, passing every key exactly), the torso by slerp with eased timing, sampled
-// at 60 Hz; and the take file text of such frames (the spec's columns), for when the
-// server cannot write it.
+// at 60 Hz (the server writes them as a take file: POST /api/take/format).
 import * as THREE from './three.module.js';
 import { ANGLES } from './puppet.js';
 
@@ -55,17 +54,4 @@ export function sampleKeys(keys, repeat = 1) {
   }
   // Sample times must rise strictly (the last one may land on the one before).
   return frames.filter((f, i) => i === 0 || f.t > frames[i - 1].t + 1e-6);
-}
-
-const COLUMNS = ['time_s', 'torso_qw', 'torso_qx', 'torso_qy', 'torso_qz', ...ANGLES.map(([n]) => n)];
-
-// Take file text of frames {t, angles, torso}, times from the first frame's.
-export function takeText(frames, comment) {
-  const t0 = frames[0].t;
-  const lines = comment ? [`# ${comment}`] : [];
-  lines.push(COLUMNS.join(','));
-  for (const f of frames) {
-    lines.push([(f.t - t0).toFixed(6), ...f.torso.map((v) => v.toFixed(7)), ...f.angles.map((v) => v.toFixed(4))].join(','));
-  }
-  return lines.join('\n') + '\n';
 }

@@ -2,9 +2,11 @@
 // selectable (click, Tab), movable (drag, ←/→), deletable (Delete) and updatable; a
 // length that stretches every key's time; "play as performance" plays the interpolated
 // keys into the live view as a take plays (recorded and queried); "save take" downloads
-// the last performance as a take file.
+// the last performance as a take file. Take files have one writer, the server's (POST
+// /api/take/format, /api/live/take): its errors are shown as errors, never papered over.
 import { poseOf, setPose } from './puppet.js';
-import { sampleKeys, takeText } from './keyframes.js';
+import { sampleKeys } from './keyframes.js';
+import { showError } from './feedback.js';
 
 const el = (tag, props = {}, ...children) => {
   const e = Object.assign(document.createElement(tag), props);
@@ -19,9 +21,8 @@ const stamp = (d = new Date()) => {
 
 // api(path, body): the page's JSON caller (throws Error with .status on failure).
 // playTake(text, name) -> {start_s, duration_s}: app.js's upload path.
-// lastQuery(): the last performance's query ({from_s, to_s} or {take}); stream: the live
-// EventSource (its frames are kept to save a performance when the server cannot).
-export function mountTimeline({ container, puppet, api, playTake, lastQuery, isRecording, stream, onPose, commit }) {
+// lastQuery(): the last performance's query ({from_s, to_s} or {take}).
+export function mountTimeline({ container, puppet, api, playTake, lastQuery, isRecording, onPose, commit }) {
   const state = { keys: [], selected: -1, playhead: 0, played: null };
   const strip = el('div', { className: 'key-strip', id: 'key-strip', title: 'click to set the playhead' });
   const head = el('div', { className: 'playhead' });
@@ -163,17 +164,13 @@ export function mountTimeline({ container, puppet, api, playTake, lastQuery, isR
   strip.addEventListener('click', (e) => { const k = keyOf(e); if (k && e.detail === 0) select(Number(k.dataset.index), { focus: true }); });
 
   // ---- play as performance and save ----------------------------------------------------
-  const fail = (e) => { note.textContent = e.message; note.classList.add('error'); };
+  // A failure shows in the page's error banner and, briefly, beside the buttons.
+  const fail = (what, e) => {
+    note.textContent = `${what} failed`; note.classList.add('error');
+    showError(`${what} failed: ${e.message}`);
+  };
   const say = (text) => { note.textContent = text; note.classList.remove('error'); };
-  // The server's take writer when it has one, else the same columns written here.
-  async function formatTake(frames) {
-    try {
-      return (await api('/api/take/format', { frames, name: 'keyframed performance' })).take;
-    } catch (e) {
-      if (e.status !== 404 && e.status !== 405) throw e;
-      return takeText(frames, `puppetsearch take: keyframed on the page (${state.keys.length} keys)`);
-    }
-  }
+  const formatTake = async (frames) => (await api('/api/take/format', { frames, name: 'keyframed performance' })).take;
   play.addEventListener('click', async () => {
     try {
       const frames = sampleKeys(state.keys, Math.max(1, Math.round(Number(repeat.value) || 1)));
@@ -188,29 +185,15 @@ export function mountTimeline({ container, puppet, api, playTake, lastQuery, isR
         const on = document.getElementById('virtual-on');
         if (virtualWasOn && !on.checked) { on.checked = true; on.dispatchEvent(new Event('change')); }
       }, p.duration_s * 1000 + 400);
-    } catch (e) { fail(e); }
+    } catch (e) { fail('Playing the keys', e); }
   });
 
-  // The live stream's frames of the last 120 s, to save a performance from.
-  const kept = [];
-  stream.addEventListener('frame', (event) => {
-    const f = JSON.parse(event.data);
-    kept.push({ t: f.t, angles: f.angles, torso: f.torso });
-    while (kept.length && kept[0].t < f.t - 120) kept.shift();
-  });
   async function lastTake() {
     const q = lastQuery();
     if (!q) throw new Error('no performance yet: record one, play the keys or upload a take');
     if (q.take !== undefined) return q.take;
     if (state.played && Math.abs(state.played.start_s - q.from_s) < 1e-6) return state.played.take;
-    try {
-      return (await api('/api/live/take', { from_s: q.from_s, to_s: q.to_s })).take;
-    } catch (e) {
-      if (e.status !== 404 && e.status !== 405) throw e;
-      const frames = kept.filter((f) => f.t >= q.from_s && f.t <= q.to_s);
-      if (frames.length < 2) throw new Error('the performance is no longer in the page\'s memory');
-      return takeText(frames.filter((f, i) => i === 0 || f.t > frames[i - 1].t), 'puppetsearch take: a live performance');
-    }
+    return (await api('/api/live/take', { from_s: q.from_s, to_s: q.to_s })).take;
   }
   save.addEventListener('click', async () => {
     try {
@@ -221,7 +204,7 @@ export function mountTimeline({ container, puppet, api, playTake, lastQuery, isR
       setTimeout(() => URL.revokeObjectURL(a.href), 10000);
       state.saved = { name, text };
       say(`saved ${name}`);
-    } catch (e) { fail(e); }
+    } catch (e) { fail('Saving the take', e); }
   });
   setInterval(() => { save.disabled = !lastQuery() || isRecording(); }, 300);
 
