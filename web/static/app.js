@@ -251,8 +251,13 @@ $('upload').addEventListener('change', async () => {
   const file = $('upload').files[0];
   if (!file) return;
   fileTake = await file.text();
+  $('upload').value = '';  // choosing the same file again (fixed on disk) uploads it again
   $('query-file').disabled = false;
-  try { await playTake(fileTake, file.name); } catch (e) { showError(`The take could not be played: ${e.message}`); stats.errors.push(e.message); }
+  try { await playTake(fileTake, file.name); } catch (e) {
+    // The results shown no longer answer what was asked: marked until a query succeeds.
+    markStale('from an earlier performance: the uploaded take was refused');
+    showError(`The take could not be played: ${e.message}`); stats.errors.push(e.message);
+  }
 });
 $('query-file').addEventListener('click', () => fileTake && runQuery({ take: fileTake }, performance.now()));
 
