@@ -21,6 +21,33 @@ await main(async (failures) => {
   let { waitFor, shot } = attach(page, failures);
   const angles = () => page.evaluate(() => window.ps.puppet.angles.slice());
   const shown = () => page.evaluate(() => window.ps.stats.resultsShownMs.length);
+  // The error banner's text while it shows, else ''.
+  const banner = () => page.evaluate(() => (getComputedStyle(document.getElementById('error')).display !== 'none'
+    ? document.querySelector('#error .text').textContent : ''));
+  // Waits until `fn` holds in the page, failing at once with the banner's text if an
+  // error shows instead (a take the server would not write, say).
+  const untilOrError = async (fn) => {
+    for (const end = Date.now() + 20000; !(await page.evaluate(fn));) {
+      const error = await banner();
+      if (error) throw new Error(`the page shows an error: ${error}`);
+      if (Date.now() > end) throw new Error(`timed out waiting for ${fn}`);
+      await page.waitForTimeout(50);
+    }
+  };
+  // The download a click on `selector` starts (or the error the page shows instead).
+  const downloadFrom = async (selector) => {
+    let got = null;
+    const waiting = page.waitForEvent('download', { timeout: 20000 }).then((d) => { got = d; }, () => {});
+    await page.locator(selector).click();
+    for (const end = Date.now() + 20000; !got && Date.now() < end;) {
+      const error = await banner();
+      if (error) throw new Error(`${selector}: the page shows an error instead of a download: ${error}`);
+      await page.waitForTimeout(50);
+    }
+    await waiting;
+    assert.ok(got, `${selector} downloaded nothing`);
+    return got;
+  };
   await page.goto(url);
   await waitFor(() => document.getElementById('status').textContent.includes('behaviours'));
   await waitFor(() => window.ps.stats.frames > 10);
@@ -175,7 +202,7 @@ await main(async (failures) => {
   await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownSpace);
   // That live performance saves as a take too.
   await waitFor(() => !document.getElementById('take-save').disabled);
-  const [liveDownload] = await Promise.all([page.waitForEvent('download'), page.locator('#take-save').click()]);
+  const liveDownload = await downloadFrom('#take-save');
   const liveTake = path.join(out, 'live-' + liveDownload.suggestedFilename());
   await liveDownload.saveAs(liveTake);
   const liveRows = readFileSync(liveTake, 'utf8').split('\n').filter((l) => l && !l.startsWith('#'));
@@ -237,7 +264,7 @@ await main(async (failures) => {
   await page.locator('#key-repeat').fill('3');
   const shownPlay = await shown();
   await page.locator('#key-play').click();
-  await waitFor(() => window.ps.lastFrame()?.source === 'take');
+  await untilOrError(() => window.ps.lastFrame()?.source === 'take');
   await page.waitForTimeout(1500);
   await shot('5-performing');
   await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownPlay, { timeout: 30000 });
@@ -256,7 +283,7 @@ await main(async (failures) => {
   phase('save and upload');
   // Save the performance as a take, re-read it, and upload it back: it plays as a take.
   await waitFor(() => !document.getElementById('take-save').disabled);
-  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#take-save').click()]);
+  const download = await downloadFrom('#take-save');
   assert.match(download.suggestedFilename(), /^performance-\d{4}-\d\d-\d\d-\d{6}\.take\.csv$/);
   const saved = path.join(out, download.suggestedFilename());
   await download.saveAs(saved);
