@@ -35,11 +35,15 @@ await main(async (failures) => {
     const a = document.activeElement;
     return { id: a.id, card: a.matches('#results li') ? Number(a.dataset.id) : null, tag: a.tagName };
   });
-  // Presses Tab (Shift+Tab with back) until the focus is where `is` says; fails after 150.
+  // Presses Tab (Shift+Tab with back) until the focus is where `is` says; fails after
+  // 150. The ids passed on the way are kept in `visited`.
+  const visited = [];
   const tabTo = async (is, { back = false } = {}) => {
     for (let n = 1; n <= 150; n++) {
       await page.keyboard.press(back ? 'Shift+Tab' : 'Tab');
-      if (is(await active())) return n;
+      const a = await active();
+      visited.push(a.id);
+      if (is(a)) return n;
     }
     throw new Error(`Tab never reached ${is}`);
   };
@@ -74,6 +78,9 @@ await main(async (failures) => {
   // Keyboard only from here to the export: no mouse, no locator clicks or fills.
   const torso0 = await page.evaluate(() => window.ps.puppet.torso[0]);
   await tabTo((a) => a.id === 'dof-torso_yaw');
+  for (const id of ['record', 'method', 'upload', 'virtual-on', 'preset-stand', 'preset-tpose']) {
+    assert.ok(visited.includes(id), `Tab passes #${id} on the way: ${visited}`);
+  }
   for (let k = 0; k < 5; k++) await page.keyboard.press('ArrowRight');
   assert.equal(await page.evaluate(() => window.ps.puppet.torso[0]), torso0 + 5, 'arrows turn the torso slider');
   await tabTo((a) => a.id === 'dof-l_shoulder_abd');

@@ -36,7 +36,7 @@ const isTextField = (t) => t instanceof HTMLTextAreaElement || t?.isContentEdita
   (t instanceof HTMLInputElement && !['range', 'checkbox', 'radio', 'button', 'file', 'color'].includes(t.type));
 // Controls that Space itself operates (Enter does not), so Space stays theirs.
 const spaceOperates = (t) => t instanceof HTMLSelectElement ||
-  (t instanceof HTMLInputElement && (t.type === 'checkbox' || t.type === 'radio'));
+  (t instanceof HTMLInputElement && ['checkbox', 'radio', 'file'].includes(t.type));
 
 // Builds the panel into `container`. onPose() runs after every change of the pose
 // (to stream it); snapshot/restore extend the undo state (the timeline's keys).
