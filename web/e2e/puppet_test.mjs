@@ -26,11 +26,15 @@ await main(async (failures) => {
     ? document.querySelector('#error .text').textContent : ''));
   // Waits until `fn` holds in the page, failing at once with the banner's text if an
   // error shows instead (a take the server would not write, say).
-  const untilOrError = async (fn) => {
-    for (const end = Date.now() + 20000; !(await page.evaluate(fn));) {
+  const untilOrError = async (fn, arg, { timeout = 20000 } = {}) => {
+    for (const end = Date.now() + timeout; !(await page.evaluate(fn, arg));) {
       const error = await banner();
       if (error) throw new Error(`the page shows an error: ${error}`);
-      if (Date.now() > end) throw new Error(`timed out waiting for ${fn}`);
+      if (Date.now() > end) {
+        const state = await page.evaluate(() => ({ errors: window.ps.stats.errors, note: document.getElementById('timeline-note').textContent,
+          status: document.getElementById('status').textContent, recording: window.ps.recording(), shown: window.ps.stats.resultsShownMs.length }));
+        throw new Error(`timed out waiting for ${fn}: ${JSON.stringify(state)}`);
+      }
       await page.waitForTimeout(50);
     }
   };
@@ -267,7 +271,7 @@ await main(async (failures) => {
   await untilOrError(() => window.ps.lastFrame()?.source === 'take');
   await page.waitForTimeout(1500);
   await shot('5-performing');
-  await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownPlay, { timeout: 30000 });
+  await untilOrError((n) => window.ps.stats.resultsShownMs.length > n, shownPlay, { timeout: 30000 });
   const behaviors = await page.evaluate(() => fetch('/api/behaviors').then((r) => r.json()));
   const ids = await page.evaluate(() => [...document.querySelectorAll('#results [data-id]')].map((e) => Number(e.dataset.id)));
   assert.ok(ids.length >= 5, `results shown: ${ids}`);
@@ -296,7 +300,7 @@ await main(async (failures) => {
   await page.setInputFiles('#upload', saved);
   await waitFor((name) => document.getElementById('status').textContent.includes(name), download.suggestedFilename());
   await waitFor(() => window.ps.lastFrame()?.source === 'take');
-  await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownUpload, { timeout: 30000 });
+  await untilOrError((n) => window.ps.stats.resultsShownMs.length > n, shownUpload, { timeout: 30000 });
   const errors = await page.evaluate(() => window.ps.stats.errors.filter((e) => !e.includes('live frame')));
   assert.deepEqual(errors, [], 'no request failed');
   await context.close();
