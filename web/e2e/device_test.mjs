@@ -2,52 +2,16 @@
 // take fitted to CMU motion on a pty, `serve --device` reads it, and the page's live
 // view follows it (the drawn pose changes between two looks), its device badge says
 // connected, then notices when the puppet goes away. Screenshots and the device
-// frame to screen latency go to --out. Exit 77 (ctest: skipped) only when Chromium or
-// playwright-core is missing. Every program it starts is stopped, also on failure.
-import { spawn, spawnSync } from 'node:child_process';
-import { existsSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
+// frame to screen latency go to --out. The harness skips (exit 77) only when Chromium or
+// playwright-core is missing, and stops every program it started, also on failure.
+import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import assert from 'node:assert/strict';
-
-const arg = (name) => { const i = process.argv.indexOf(name); return i > 0 ? process.argv[i + 1] : undefined; };
-const cli = arg('--cli'), makeTake = arg('--make-take'), data = arg('--data'), out = arg('--out');
-const chromiumPath = process.env.PUPPETSEARCH_CHROMIUM || '/usr/bin/chromium';
-if (!existsSync(chromiumPath)) { console.log(`SKIP: no Chromium at ${chromiumPath}`); process.exit(77); }
-let chromium;
-try {
-  const require = createRequire(path.join(path.dirname(new URL(import.meta.url).pathname), '..', 'package.json'));
-  ({ chromium } = require('playwright-core'));
-} catch { console.log('SKIP: playwright-core is not installed (run scripts/setup.sh)'); process.exit(77); }
-
-rmSync(out, { recursive: true, force: true });
-mkdirSync(out, { recursive: true });
-const run = (cmd, args) => {
-  const r = spawnSync(cmd, args, { encoding: 'utf8' });
-  assert.equal(r.status, 0, `${cmd} ${args.join(' ')}: ${r.stderr}`);
-  return r.stdout;
-};
-const children = [];
-const stopAll = () => { for (const c of children) if (c.exitCode === null && c.signalCode === null) c.kill('SIGKILL'); };
-process.on('exit', stopAll);
-// Starts a program and waits for a line of its stdout to match `pattern`.
-const start = (args, pattern) => {
-  const child = spawn(cli, args, { stdio: ['ignore', 'pipe', 'pipe'] });
-  children.push(child);
-  let text = '';
-  child.stderr.on('data', (chunk) => { text += chunk; });
-  return new Promise((resolve, reject) => {
-    child.stdout.on('data', (chunk) => { text += chunk; const m = text.match(pattern); if (m) resolve({ child, match: m }); });
-    child.on('exit', (code) => reject(new Error(`${args[0]} exited with ${code}: ${text}`)));
-    setTimeout(() => reject(new Error(`${args[0]} said nothing matching ${pattern} in 30 s: ${text}`)), 30000).unref();
-  });
-};
+import { makeTake, data, out, run, cli, start, serve, launch, attach, main } from './harness.mjs';
 
 const began = Date.now();
 const step = (what) => console.log(`${((Date.now() - began) / 1000).toFixed(1)} s: ${what}`);
-const failures = [];
-let browser = null;
-try {
+await main(async (failures) => {
   // One clip for the index (the page needs its skeleton), and 2 s of it as the take.
   const clip = path.join(data, 'cmu/asf-amc/14/14_06.amc');
   const db = path.join(out, 'index.db');
@@ -68,32 +32,12 @@ try {
   const link = path.join(out, 'puppet');
   const emulator = await start(['emulate', '--take', takePath, '--calib', calibPath, '--link', link, '--loop'],
     new RegExp(`${link}\\n`));
-  const served = await start(['serve', '--db', db, '--port', '0', '--device', link, '--calib', calibPath],
-    /http:\/\/\S+\//);
-  const url = served.match[0];
+  const url = await serve(db, ['--device', link, '--calib', calibPath]);
   step(`emulator and server up: ${url}`);
 
-  browser = await chromium.launchPersistentContext(path.join(out, 'profile'), {
-    executablePath: chromiumPath,
-    headless: true,
-    viewport: { width: 1280, height: 900 },
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync',
-      '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-  });
-  const page = browser.pages()[0] ?? await browser.newPage();
-  page.on('pageerror', (e) => failures.push(`page error: ${e.message}`));
-  page.on('console', (m) => { if (m.type() === 'error') failures.push(`console: ${m.text()}`); });
-  // Polls from here: the page's CSP forbids the string evaluation waitForFunction uses.
-  const waitFor = async (fn, a, { timeout = 20000 } = {}) => {
-    const end = Date.now() + timeout;
-    for (;;) {
-      if (await page.evaluate(fn, a)) return;
-      if (Date.now() > end) throw new Error(`timed out waiting for ${fn}`);
-      await page.waitForTimeout(50);
-    }
-  };
-  const shot = (name) => page.screenshot({ path: path.join(out, `${name}.png`) });
+  const context = await launch({ width: 1280, height: 900 });
+  const page = context.pages()[0] ?? await context.newPage();
+  const { waitFor, shot } = attach(page, failures);
 
   step('browser up');
   await page.goto(url);
@@ -136,12 +80,4 @@ try {
   console.log('latency', JSON.stringify(figures));
   const errors = await page.evaluate(() => window.ps.stats.errors);
   assert.deepEqual(errors, [], 'no request failed');
-} catch (e) {
-  failures.push(e.stack || String(e));
-} finally {
-  if (browser) await browser.close().catch(() => {});
-  for (const c of children) c.kill('SIGTERM');
-  setTimeout(stopAll, 3000).unref();
-}
-if (failures.length) { console.error(failures.join('\n')); process.exit(1); }
-console.log(`ok: screenshots in ${out}`);
+});

@@ -3,66 +3,19 @@
 // plays into the live view, results appear and refresh, the sample take of examples/
 // plays and ranks, a result is chosen, played,
 // paused and scrubbed, and its BVH export parses with `puppetsearch info`.
-// Screenshots and the latency figures go to --out. Exit 77 (ctest: skipped) only
-// when Chromium or playwright-core is missing.
-import { spawn, spawnSync } from 'node:child_process';
-import { existsSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
-import { createRequire } from 'node:module';
+// Screenshots and the latency figures go to --out. The harness skips (exit 77) only
+// when Chromium or playwright-core is missing, and stops every program it started.
+import { writeFileSync } from 'node:fs';
 import path from 'node:path';
 import assert from 'node:assert/strict';
+import { makeTake, out, repo, run, cli, importIndex, serve, launch, attach, main } from './harness.mjs';
 
-const arg = (name) => { const i = process.argv.indexOf(name); return i > 0 ? process.argv[i + 1] : undefined; };
-const cli = arg('--cli'), makeTake = arg('--make-take'), data = arg('--data'), out = arg('--out');
-const chromiumPath = process.env.PUPPETSEARCH_CHROMIUM || '/usr/bin/chromium';
-if (!existsSync(chromiumPath)) { console.log(`SKIP: no Chromium at ${chromiumPath}`); process.exit(77); }
-let chromium;
-try {
-  const require = createRequire(path.join(path.dirname(new URL(import.meta.url).pathname), '..', 'package.json'));
-  ({ chromium } = require('playwright-core'));
-} catch { console.log('SKIP: playwright-core is not installed (run scripts/setup.sh)'); process.exit(77); }
-
-rmSync(out, { recursive: true, force: true });
-mkdirSync(out, { recursive: true });
-const run = (cmd, args) => {
-  const r = spawnSync(cmd, args, { encoding: 'utf8' });
-  assert.equal(r.status, 0, `${cmd} ${args.join(' ')}: ${r.stderr}`);
-  return r.stdout;
-};
-const db = path.join(out, 'index.db');
-run(cli, ['import', '--db', db, '-q', '--descriptions', path.join(data, 'cmu/index.tsv'), path.join(data, 'cmu/asf-amc/14')]);
-
-const server = spawn(cli, ['serve', '--db', db, '--port', '0'], { stdio: ['ignore', 'pipe', 'inherit'] });
-const url = await new Promise((resolve, reject) => {
-  let text = '';
-  server.stdout.on('data', (chunk) => { text += chunk; const m = text.match(/http:\/\/\S+/); if (m) resolve(m[0]); });
-  server.on('exit', (code) => reject(new Error(`serve exited with ${code}`)));
-});
-const failures = [];
-let browser = null;
-try {
-  // A fresh profile folder each run (playwright passes it as --user-data-dir).
-  browser = await chromium.launchPersistentContext(path.join(out, 'profile'), {
-    executablePath: chromiumPath,
-    headless: true,
-    viewport: { width: 1280, height: 900 },
-    acceptDownloads: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync',
-      '--use-angle=swiftshader', '--enable-unsafe-swiftshader'],
-  });
-  const page = browser.pages()[0] ?? await browser.newPage();
-  page.on('pageerror', (e) => failures.push(`page error: ${e.message}`));
-  page.on('console', (m) => { if (m.type() === 'error') failures.push(`console: ${m.text()}`); });
-  // Polls from here: the page's CSP forbids the string evaluation waitForFunction uses.
-  const waitFor = async (fn, arg, { timeout = 20000 } = {}) => {
-    const end = Date.now() + timeout;
-    for (;;) {
-      if (await page.evaluate(fn, arg)) return;
-      if (Date.now() > end) throw new Error(`timed out waiting for ${fn}`);
-      await page.waitForTimeout(50);
-    }
-  };
-  const shot = (name) => page.screenshot({ path: path.join(out, `${name}.png`) });
+await main(async (failures) => {
+  const db = importIndex('index.db', ['cmu/asf-amc/14']);
+  const url = await serve(db);
+  const context = await launch({ width: 1280, height: 900 });
+  const page = context.pages()[0] ?? await context.newPage();
+  const { waitFor, shot } = attach(page, failures);
   const stats = () => page.evaluate(() => window.ps.stats);
 
   // Loads, and the virtual puppet streams into the live view.
@@ -109,7 +62,9 @@ try {
   await page.setInputFiles('#upload', takePath);
   await waitFor(() => window.ps.lastFrame()?.source === 'take');
   const pose1 = await page.evaluate(() => window.ps.live().slice());
-  await page.waitForTimeout(1500);
+  // Polled rather than slept: the take's first motion can come at once or a second later.
+  await waitFor((p1) => window.ps.live().some((v, k) => Math.abs(v - p1[k]) > 0.05), pose1, { timeout: 5000 })
+    .catch(() => {});
   const pose2 = await page.evaluate(() => window.ps.live().slice());
   assert.ok(pose1.some((v, k) => Math.abs(v - pose2[k]) > 0.05), 'the live view moves with the take');
   // Results appear while the take still plays (the last seconds, every second).
@@ -127,7 +82,7 @@ try {
   // The sample take of examples/ (recorded from the emulated puppet doing CMU 14_06's
   // jumping jacks, frames 40 to 448) uploads and plays, and "query whole file" ranks
   // a behaviour of those frames among the ten shown.
-  const sampleTake = path.join(path.dirname(new URL(import.meta.url).pathname), '..', '..', 'examples', 'jumping-jacks.take.csv');
+  const sampleTake = path.join(repo, 'examples', 'jumping-jacks.take.csv');
   const shownBeforeSample = (await stats()).resultsShownMs.length;
   await page.setInputFiles('#upload', sampleTake);
   await waitFor(() => document.getElementById('status').textContent.includes('jumping-jacks.take.csv'));
@@ -188,11 +143,4 @@ try {
   writeFileSync(path.join(out, 'latency.json'), JSON.stringify(figures, null, 2));
   console.log('latency', JSON.stringify(figures));
   assert.deepEqual(s.errors.filter((e) => !e.includes('live frame')), [], 'no request failed');
-} catch (e) {
-  failures.push(e.stack || String(e));
-} finally {
-  if (browser) await browser.close();
-  server.kill('SIGTERM');
-}
-if (failures.length) { console.error(failures.join('\n')); process.exit(1); }
-console.log(`ok: screenshots in ${out}`);
+});
