@@ -4,7 +4,8 @@
 // view, a press well away does), Space records, a jumping-jacks-like performance
 // keyframed on the timeline (stretched, moved, deleted, undone) and played: its results
 // arrive and hold a jumping jacks trial; the performance saved as a take file, re-read
-// and uploaded back, where it plays as a take. Screenshots at 1280x800 and 1920x1080x2.
+// and uploaded back, where it plays as a take. Screenshots at 1280x800 (the large
+// screens are workflow_test's).
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
 import assert from 'node:assert/strict';
@@ -16,9 +17,9 @@ await main(async (failures) => {
   const jumpingJacks = readFileSync(path.join(data, 'cmu/index.tsv'), 'utf8').split('\n')
     .map((l) => l.split('\t')).filter(([, d]) => d?.includes('jumping jacks')).map(([stem]) => stem);
 
-  let context = await launch({ width: 1280, height: 800 });
-  let page = context.pages()[0] ?? await context.newPage();
-  let { waitFor, shot } = attach(page, failures);
+  const context = await launch({ width: 1280, height: 800 });
+  const page = context.pages()[0] ?? await context.newPage();
+  const { waitFor, shot } = attach(page, failures);
   const angles = () => page.evaluate(() => window.ps.puppet.angles.slice());
   const shown = () => page.evaluate(() => window.ps.stats.resultsShownMs.length);
   // The error banner's text while it shows, else ''.
@@ -101,7 +102,12 @@ await main(async (failures) => {
     const j = window.ps.live(); const d = (a, b) => [0, 1, 2].map((c) => j[3 * a + c] - j[3 * b + c]);
     return [d(5, 1), d(6, 2)];
   });
-  await page.waitForTimeout(300);
+  const mirrorsNow = () => {
+    const j = window.ps.live(); const d = (a, b) => [0, 1, 2].map((c) => j[3 * a + c] - j[3 * b + c]);
+    const [l, r] = [d(5, 1), d(6, 2)];
+    return Math.abs(l[0] + r[0]) < 0.05 && Math.abs(l[1] - r[1]) < 0.05 && Math.abs(l[2] - r[2]) < 0.05;
+  };
+  await waitFor(mirrorsNow, null, { timeout: 3000 }).catch(() => {});  // the assertion below says what is wrong
   const [l, r] = await arms();
   assert.ok(Math.abs(l[0] + r[0]) < 0.05 && Math.abs(l[1] - r[1]) < 0.05 && Math.abs(l[2] - r[2]) < 0.05, `hands mirror: ${l} / ${r}`);
 
@@ -154,7 +160,6 @@ await main(async (failures) => {
   await page.keyboard.press('Control+z');
   assert.deepEqual(await page.evaluate(() => window.ps.puppet.torso.slice()), [0, 0, 0]);
   await waitFor(() => Math.abs(window.ps.live()[3 * 13]) < 0.03);  // the live view upright again
-  await page.waitForTimeout(200);
 
   // A press 50 px off the nearest handle does not turn the view; one far away does.
   const near = await page.evaluate(() => {
@@ -269,7 +274,8 @@ await main(async (failures) => {
   const shownPlay = await shown();
   await page.locator('#key-play').click();
   await untilOrError(() => window.ps.lastFrame()?.source === 'take');
-  await page.waitForTimeout(1500);
+  // Into the performance (the arms up) for the look, rather than a fixed wait.
+  await untilOrError(() => { const j = window.ps.live(); return j[5 * 3 + 1] > j[13 * 3 + 1]; });
   await shot('5-performing');
   await untilOrError((n) => window.ps.stats.resultsShownMs.length > n, shownPlay, { timeout: 30000 });
   const behaviors = await page.evaluate(() => fetch('/api/behaviors').then((r) => r.json()));
@@ -281,7 +287,7 @@ await main(async (failures) => {
   assert.ok(hits.some((b) => /jumping jacks/.test(b.description)), 'its description says jumping jacks');
   // The server wrote the keys' take (POST /api/take/format): nothing shows as an error.
   assert.ok(await page.evaluate(() => document.getElementById('error').hidden), 'no error banner after playing the keys');
-  await page.waitForTimeout(500);
+  await page.waitForTimeout(200);  // the previews draw a frame or two
   await shot('6-results');
 
   phase('save and upload');
@@ -295,7 +301,7 @@ await main(async (failures) => {
   assert.ok(rows[0].startsWith('time_s,torso_qw,'), rows[0]);
   const duration = Number(rows.at(-1).split(',')[0]);
   assert.ok(Math.abs(duration - (3 * 1.8 - 0.45)) < 0.05 && rows.length > 250, `the take lasts ${duration} s, ${rows.length} rows`);
-  await page.waitForTimeout(600);  // the virtual puppet takes the live view back
+  await waitFor(() => window.ps.lastFrame()?.source === 'virtual', null, { timeout: 5000 });  // the live view is the puppet's again
   const shownUpload = await shown();
   await page.setInputFiles('#upload', saved);
   await waitFor((name) => document.getElementById('status').textContent.includes(name), download.suggestedFilename());
@@ -303,19 +309,5 @@ await main(async (failures) => {
   await untilOrError((n) => window.ps.stats.resultsShownMs.length > n, shownUpload, { timeout: 30000 });
   const errors = await page.evaluate(() => window.ps.stats.errors.filter((e) => !e.includes('live frame')));
   assert.deepEqual(errors, [], 'no request failed');
-  await context.close();
   phase('the 1280x800 page');
-
-  // A 4K-like look: 1920x1080 at scale 2, with keys on the strip.
-  context = await launch({ width: 1920, height: 1080, scale: 2, profile: 'profile-hidpi' });
-  page = context.pages()[0] ?? await context.newPage();
-  ({ waitFor, shot } = attach(page, failures));
-  await page.goto(url);
-  await waitFor(() => window.ps?.stats?.frames > 10);
-  for (const preset of ['armsup', 'walk']) { await page.locator('#preset-' + preset).click(); await page.locator('#key-add').click(); }
-  const hand2 = await page.evaluate(() => window.ps.screenOf(12));
-  await page.mouse.move(hand2.x, hand2.y);
-  await waitFor(() => window.ps.handles.hover === 12);
-  await shot('7-hidpi');
-  phase('the 1920x1080x2 page');
 });
