@@ -159,6 +159,14 @@ await main(async (failures) => {
   const trimmedFrames = framesIn(await saved(trimmed));
   const toast = await page.evaluate(() => ({ hidden: getComputedStyle(document.getElementById('toast')).display === 'none', text: document.getElementById('toast').textContent }));
   assert.ok(!toast.hidden && toast.text.includes(trimmed.suggestedFilename()), `the confirmation names the file: ${toast.text}`);
+  // It is announced and hides nothing: no result card, control or header text under it.
+  const underToast = await page.evaluate(() => {
+    const t = document.getElementById('toast'), b = t.getBoundingClientRect();
+    return { role: t.getAttribute('role'), covered: [...document.querySelectorAll('#results li, main button, main input, main select, main label, h1, #status, #device')]
+      .filter((e) => { const r = e.getBoundingClientRect(); return r.width > 0 && r.left < b.right && r.right > b.left && r.top < b.bottom && r.bottom > b.top; })
+      .map((e) => e.id || e.dataset.id || e.tagName) };
+  });
+  assert.deepEqual(underToast, { role: 'status', covered: [] }, 'the confirmation covers nothing');
   if (trimmed.suggestedFilename() === `${cards[0].stem}_${first.start_frame}-${first.end_frame}.bvh`) {
     notes.push(`SERVER-TRIM: the server ignored ?from=${from}&to=${to} (sent ${trimmed.suggestedFilename()}, ${trimmedFrames} frames)`);
   } else {

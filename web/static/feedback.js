@@ -18,6 +18,7 @@ export function clearError() { $('error').hidden = true; }
 export function confirm(message) {
   const toast = $('toast');
   toast.textContent = message;
+  toast.title = message;  // one line in the header: the whole text on hover
   toast.hidden = false;
   clearTimeout(toastTimer);
   toastTimer = setTimeout(() => { toast.hidden = true; }, 6000);
