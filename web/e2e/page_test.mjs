@@ -17,12 +17,15 @@ await main(async (failures) => {
   const page = context.pages()[0] ?? await context.newPage();
   const { waitFor, shot } = attach(page, failures);
   const stats = () => page.evaluate(() => window.ps.stats);
+  const t0 = Date.now();
+  const phase = (name) => console.log(`${((Date.now() - t0) / 1000).toFixed(1)} s: ${name}`);
 
   // Loads, and the virtual puppet streams into the live view.
   await page.goto(url);
   await waitFor(() => document.getElementById('status').textContent.includes('behaviours'));
   await waitFor(() => window.ps.stats.frames > 10);
   await shot('1-loaded');
+  phase('loaded');
 
   // The command line's defaults (DTW + Jvh, automatic limbs), and only the methods this
   // index can answer (it has no GP-LVM models).
@@ -52,6 +55,7 @@ await main(async (failures) => {
   assert.ok(Math.abs(after[0] - before[0]) + Math.abs(after[1] - before[1]) > 10, `drag moved the arm: ${before} -> ${after}`);
   await waitFor(() => { const j = window.ps.live(); return j[6 * 3 + 1] - j[2 * 3 + 1] > 0.1; });
   await shot('3-drag');
+  phase('slider and drag');
 
   // Upload a take made from one behaviour: it plays into the live view.
   const behaviors = await page.evaluate(() => fetch('/api/behaviors').then((r) => r.json()));
@@ -73,11 +77,13 @@ await main(async (failures) => {
   await shot('4-playing');
   // And the final results when it ends.
   await waitFor(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });
-  await page.waitForTimeout(600);  // previews animate
+  // The look waits for the ten previews to have drawn (not a fixed sleep).
+  await waitFor(() => window.ps.previewDraws().length === 10 && window.ps.previewDraws().every((n) => n > 0));
   const ids = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => Number(li.dataset.id)));
   assert.equal(ids.length, 10);
   assert.ok(ids.slice(0, 3).includes(target.id), `behaviour ${target.id} in the top 3 of ${ids}`);
   await shot('5-results');
+  phase('uploaded take and its results');
 
   // The sample take of examples/ (recorded from the emulated puppet doing CMU 14_06's
   // jumping jacks, frames 40 to 448) uploads and plays, and "query whole file" ranks
@@ -95,6 +101,7 @@ await main(async (failures) => {
   const ofSource = behaviors.filter((b) => b.clip.endsWith('14_06.amc') && b.start_frame < 448 && b.end_frame > 40).map((b) => b.id);
   assert.ok(sampleIds.some((id) => ofSource.includes(id)), `a behaviour of 14_06 40:448 (${ofSource}) among ${sampleIds}`);
   await shot('5b-sample-take');
+  phase('sample take, whole file');
 
   // Choose the first result: it plays beside the performance; pause and scrub.
   await page.locator('#results li').first().click();
@@ -106,6 +113,7 @@ await main(async (failures) => {
   await page.locator('#scrub').fill('20');
   assert.equal(Math.floor(await page.evaluate(() => window.ps.player().frame)), 20);
   await shot('6-chosen');
+  phase('chosen, paused, scrubbed');
 
   // Change the metric: the results are ranked again.
   const finalBefore = (await stats()).finalResults;
@@ -125,6 +133,7 @@ await main(async (failures) => {
   await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownBeforeAuto, { timeout: 20000 });
   await page.locator('#auto-record').uncheck();
   await shot('7-auto-recorded');
+  phase('metric changed, auto recording');
 
   // Export BVH: it parses with the project's reader.
   const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#export').click()]);
@@ -132,6 +141,7 @@ await main(async (failures) => {
   await download.saveAs(bvh);
   const infoOut = run(cli, ['info', bvh]);
   assert.match(infoOut, /frames/i);
+  phase('export');
 
   const s = await stats();
   const sorted = [...s.frameLatencyMs].sort((a, b) => a - b);

@@ -191,6 +191,7 @@ await main(async (failures) => {
     assert.equal(framesIn(await saved(d)), b.end_frame - b.start_frame, `${d.suggestedFilename()} parses`);
   }
   assert.match(await page.locator('#toast').textContent(), new RegExp(`Saved 2 files: ${names.join(', ')}`));
+  await shot('3b-saved');
 
   phase('errors');
   // A malformed take: the server's message (file and line) as an error, results stale.
@@ -228,19 +229,26 @@ await main(async (failures) => {
   failures.push(...refused);
   await page.waitForTimeout(400);
   await shot('5-after-error');
-  await context.close();
 
-  // Large screens: text sized for them, the page using the space.
+  // Large screens: text sized for them, the page using the space. 3840x2160 is this
+  // window grown (its results are there: no second browser or query); scale 2 needs a
+  // browser of its own.
   for (const [width, height, scale, name] of [[3840, 2160, 1, '6-4k'], [1920, 1080, 2, '7-1920x1080x2']]) {
     phase(`${width}x${height} x${scale}`);
-    context = await launch({ width, height, scale, profile: `profile-${name}` });
-    page = context.pages()[0] ?? await context.newPage();
-    ({ waitFor, shot } = attach(page, failures));
-    await page.goto(url);
-    await waitFor(() => window.ps?.stats?.frames > 10);
-    phase('loaded');
-    await page.setInputFiles('#upload', good);
-    await waitFor(() => window.ps.cards().length === 10, undefined, { timeout: 15000 });
+    if (scale === 1) {
+      await page.setViewportSize({ width, height });
+      await waitFor((w) => innerWidth === w && window.ps.cards().length === 10, width);
+    } else {
+      await context.close();
+      context = await launch({ width, height, scale, profile: `profile-${name}` });
+      page = context.pages()[0] ?? await context.newPage();
+      ({ waitFor, shot } = attach(page, failures));
+      await page.goto(url);
+      await waitFor(() => window.ps?.stats?.frames > 10);
+      phase('loaded');
+      await page.setInputFiles('#upload', good);
+      await waitFor(() => window.ps.cards().length === 10, undefined, { timeout: 15000 });
+    }
     phase('results');
     await page.locator('#results li').first().click();
     await waitFor(() => window.ps.previewDraws().length === 10 && window.ps.previewDraws().every((n) => n > 0) && window.ps.player().shown >= 0);
@@ -266,7 +274,6 @@ await main(async (failures) => {
     for (const c of look.cards) assert.ok(c.bottom <= height && c.right <= width, `card in sight at ${name}`);
     // Cards no wider than about three times their height: not stretched bands.
     for (const c of look.cards) assert.ok(c.width < 3.2 * c.height, `card proportions at ${name}: ${c.width}x${c.height}`);
-    await context.close();
   }
   for (const n of notes) console.log(n);
 });
