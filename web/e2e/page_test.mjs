@@ -77,8 +77,8 @@ await main(async (failures) => {
   await shot('4-playing');
   // And the final results when it ends.
   await waitFor(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });
-  // The look waits for the ten previews to have drawn (not a fixed sleep).
-  await waitFor(() => window.ps.previewDraws().length === 10 && window.ps.previewDraws().every((n) => n > 0));
+  // No wait for the previews (results_test checks them; here they cost ~8 s of preview
+  // requests to a debug server): the look may show some still loading.
   const ids = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => Number(li.dataset.id)));
   assert.equal(ids.length, 10);
   assert.ok(ids.slice(0, 3).includes(target.id), `behaviour ${target.id} in the top 3 of ${ids}`);

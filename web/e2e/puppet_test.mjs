@@ -287,7 +287,7 @@ await main(async (failures) => {
   assert.ok(hits.some((b) => /jumping jacks/.test(b.description)), 'its description says jumping jacks');
   // The server wrote the keys' take (POST /api/take/format): nothing shows as an error.
   assert.ok(await page.evaluate(() => document.getElementById('error').hidden), 'no error banner after playing the keys');
-  await waitFor(() => window.ps.previewDraws().length > 0 && window.ps.previewDraws().every((n) => n > 0));  // for the look
+  // No wait for the previews (results_test's); the look may show some still loading.
   await shot('6-results');
 
   phase('save and upload');
