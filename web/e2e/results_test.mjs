@@ -73,11 +73,23 @@ await main(async (failures) => {
   const texts = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => ({
     quality: li.querySelector('.quality')?.textContent, error: li.querySelector('.error')?.textContent,
     limbs: li.querySelectorAll('.limb').length, fills: [...li.querySelectorAll('.limb .fill')].map((f) => f.style.height),
-    desc: li.querySelector('.desc').textContent, title: li.title })));
+    desc: li.querySelector('.desc').textContent, scope: li.querySelector('.desc .scope')?.textContent, stem: li.dataset.stem,
+    id: Number(li.dataset.id), title: li.title })));
   if (has('quality')) texts.forEach((t) => assert.match(t.quality, /^\d+% match$/));
   if (has('mean_error_m')) texts.forEach((t) => assert.match(t.error, /^joints \d+ cm off on average$/));
   if (has('limbs')) texts.forEach((t) => { assert.equal(t.limbs, 5); assert.ok(t.fills.every((h) => /%$/.test(h))); });
   texts.forEach((t) => assert.ok(t.title.includes(t.desc), 'the whole description in the tooltip'));
+  // A trial's description that lists several activities, on a behaviour cut from that
+  // trial, is marked "trial:"; the walk's ("walk") is the behaviour's own.
+  const perClip = new Map();
+  for (const b of behaviors) perClip.set(b.clip, (perClip.get(b.clip) || 0) + 1);
+  for (const t of texts) {
+    const b = behaviors.find((x) => x.id === t.id);
+    const listed = b.description.split(/[,;]/).filter((w) => w.trim()).length > 1;
+    assert.equal(t.scope === 'trial: ', listed && perClip.get(b.clip) > 1, `card ${t.id} (${b.clip}: ${b.description}): ${t.desc}`);
+  }
+  assert.equal(texts.find((t) => t.stem === '02_01').scope, undefined, 'the walk is described as itself');
+  assert.ok(texts.some((t) => t.scope && /^trial: .+,/.test(t.desc)), `some card shows a trial's list: ${texts.map((t) => t.desc)}`);
 
   // Previews drawn: each card's canvas holds a figure (orange pixels, 0.5% or more).
   const painted = () => [...document.querySelectorAll('#results canvas')].map((c) => {
@@ -92,6 +104,7 @@ await main(async (failures) => {
   }), null, { timeout: 15000 }).catch(async (e) => { throw new Error(`${e.message}: previews ${await page.evaluate(painted)}`); });
   const draws = await page.evaluate(() => window.ps.previewDraws());
   assert.ok(draws.length === 10 && draws.every((n) => n > 1), `every preview plays: ${draws}`);
+  assert.equal(await page.locator('#error').isVisible(), false, 'no error banner after a search that worked');
   await shot('1-results-1280x800');
 
   // Keyboard: Tab from the filters reaches the cards, arrows move, Enter chooses.
@@ -138,6 +151,24 @@ await main(async (failures) => {
   await page.locator('#play-pause').click();
   await page.locator('#replay').click();
   assert.equal(await page.evaluate(() => window.ps.replay().on), false, 'the replay stops');
+
+  // Dragging a puppet handle during a replay stops it: the left figure is the puppet again.
+  await page.locator('#replay').click();
+  await page.locator('#virtual-on').check();
+  await page.locator('#scrub').fill('0');  // the walk back at its start, both figures in view
+  await page.waitForTimeout(1200);  // the camera glides there
+  assert.equal(await page.evaluate(() => window.ps.replay().on), true, 'replaying again');
+  const hand = await page.evaluate(() => window.ps.screenOf(5));
+  const before = await page.evaluate(() => window.ps.puppet.angles.slice());
+  await page.mouse.move(hand.x, hand.y); await page.mouse.down();
+  assert.equal(await page.evaluate(() => window.ps.replay().on), false, 'the press on a handle stops the replay');
+  await page.mouse.move(hand.x - 35, hand.y - 35, { steps: 6 }); await page.mouse.up();
+  const after = await page.evaluate(() => window.ps.puppet.angles.slice());
+  assert.ok(after.some((v, k) => Math.abs(v - before[k]) > 3), `the drag posed the puppet: ${before} -> ${after}`);
+  // The left figure is the streamed puppet again (its joints are the newest frame's).
+  await waitFor(() => window.ps.lastFrame().source === 'virtual' && window.ps.live() === window.ps.lastFrame().joints);
+  assert.equal(await page.evaluate(() => window.ps.replay().performanceFrame), -1, 'the left figure no longer replays');
+  await page.locator('#virtual-on').uncheck();
 
   // The orbit camera: wheel zooms, keys zoom and reset, a background drag turns it.
   const cam = () => page.evaluate(() => ({ zoom: window.ps.stage.zoom, yaw: window.ps.stage.yaw }));

@@ -6,7 +6,7 @@ import { VirtualPuppet } from './puppet.js';
 import { mountPuppetPanel } from './puppet_panel.js';
 import { mountHandles } from './handles.js';
 import { mountTimeline } from './timeline.js';
-import { initResults, showResults, markChosen, resultsFilter, selectedIds, cardsShown, previewDraws } from './results.js';
+import { initResults, showResults, markChosen, resultsFilter, selectedIds, cardsShown, previewDraws, trialOnly } from './results.js';
 import { Replay } from './replay.js';
 import { showError, clearError, confirm, debug, setupFeedback } from './feedback.js';
 import { setupExport } from './export.js';
@@ -140,7 +140,11 @@ const timeline = mountTimeline({
 const handles = mountHandles({ stage, puppet, enabled: () => $('virtual-on').checked,
   onPose: () => panel.applyPose(), onDragEnd: () => panel.commit() });
 panel = mountPuppetPanel({ container: $('puppet-panel'), resetButton: $('virtual-reset'), puppet,
-  onPose: () => { sendVirtual(); handles.refresh(); }, record: toggleRecording, extra: timeline });
+  onPose: () => { replay.stopReplay(); sendVirtual(); handles.refresh(); }, record: toggleRecording, extra: timeline });
+// Posing the puppet during a replay ends it, so the left figure shows the puppet again:
+// any change of the pose (above), and already the press on a handle (handles.js has
+// taken the drag by the time this listener runs).
+stage.renderer.domElement.addEventListener('pointerdown', () => { if (handles.state.drag?.joint !== undefined) replay.stopReplay(); });
 Object.assign(window.ps, {
   puppet, live: () => stage.live.joints, lastFrame: () => lastFrame, player: () => ({ ...player, motion: undefined }),
   screenOf: (j) => stage.screenOf(j), stage, toggleRecording, recording: () => !!recording,
@@ -299,7 +303,7 @@ async function choose(hit) {
   player.frame = 0; player.playing = true; player.shown = -1;
   $('scrub').max = player.motion.frames.length - 1; $('scrub').disabled = false; $('play-pause').disabled = false;
   $('play-pause').textContent = 'pause';
-  $('chosen-label').textContent = `#${hit.rank} ${clipName(hit.clip)} ${seconds(hit.start_frame, hit.fps)}–${seconds(hit.end_frame, hit.fps)} s: ${hit.description}`;
+  $('chosen-label').textContent = `#${hit.rank} ${clipName(hit.clip)} ${seconds(hit.start_frame, hit.fps)}–${seconds(hit.end_frame, hit.fps)} s: ${trialOnly(hit) ? 'trial: ' : ''}${hit.description}`;
   chosenHit = hit;
   for (const id of ['export', 'trim-in', 'trim-out', 'set-in', 'set-out']) $(id).disabled = false;
   exporter.reset();

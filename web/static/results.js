@@ -66,13 +66,29 @@ export function passes(hit, f) {
   return !f.source || formatOf(hit) === f.source;
 }
 
+// CMU's index.tsv describes a whole trial in one line, often a list of activities
+// ("jumping jacks, jog, squats"), and every behaviour cut from that trial carries it.
+// A description that lists several activities, in a clip cut into several behaviours,
+// is the trial's, not the behaviour's: the card says "trial:". The behaviours per clip
+// come from GET /api/behaviors, read once.
+let perClip = null;  // clip path -> number of behaviours
+const loadClips = () => fetch('/api/behaviors').then((r) => (r.ok ? r.json() : [])).then((list) => {
+  perClip = new Map();
+  for (const b of list) perClip.set(b.clip, (perClip.get(b.clip) || 0) + 1);
+}).catch(() => {});
+export function trialOnly(hit) {
+  const activities = (hit.description || '').split(/[,;]/).filter((w) => w.trim()).length;
+  return activities > 1 && (!perClip || (perClip.get(hit.clip) ?? 2) > 1);
+}
+
 export const selectedIds = () => cards.filter((c) => selected.has(c.hit.id)).map((c) => c.hit.id);
 export const cardsShown = () => cards.map((c) => ({ id: c.hit.id, stem: c.stem, format: c.format, span: spanOf(c.hit),
-  also: c.also.map((h) => ({ id: h.id, format: formatOf(h) })), quality: c.hit.quality }));
+  also: c.also.map((h) => ({ id: h.id, format: formatOf(h) })), quality: c.hit.quality, trial: trialOnly(c.hit) }));
 export const previewDraws = () => previews.map((p) => p.draws());
 
 export function initResults(opts) {
   options = opts;
+  loadClips();
   let timer = 0;
   const changed = (delay) => { clearTimeout(timer); timer = setTimeout(() => opts.onFilterChange(), delay); };
   $('filter-text').addEventListener('input', () => changed(300));
@@ -152,11 +168,18 @@ function card(c, k) {
   formats.append(el('span', 'fmt', c.format.toUpperCase()));
   const others = [...new Set(c.also.map(formatOf).filter((f) => f !== c.format))];
   if (others.length) { formats.append(el('span', 'also', `also as ${others.map((f) => f.toUpperCase()).join(', ')}`)); li.dataset.also = c.also.map((h) => h.id).join(','); }
-  const desc = el('div', 'desc', hit.description || '—');
+  const trial = trialOnly(hit);
+  const desc = el('div', 'desc');
+  if (trial) {
+    desc.append(el('span', 'scope', 'trial: '));
+    desc.title = `the description of the whole trial ${c.stem}; this behaviour is one part of it`;
+  }
+  desc.append(hit.description || '—');
   info.append(desc);
-  li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${hit.description || ''}`;
+  li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${trial ? 'trial: ' : ''}${hit.description || ''}`;
   li.setAttribute('aria-label', `#${k + 1}${hit.quality !== undefined ? `, ${Math.round(hit.quality)}% match` : ''}, ` +
-    `${c.stem} ${s0.toFixed(1)} to ${s1.toFixed(1)} s, ${c.format}${others.length ? ` and ${others.join(', ')}` : ''}: ${hit.description || ''}`);
+    `${c.stem} ${s0.toFixed(1)} to ${s1.toFixed(1)} s, ${c.format}${others.length ? ` and ${others.join(', ')}` : ''}: ` +
+    `${trial ? 'trial: ' : ''}${hit.description || ''}`);
   li.append(canvas, info, formats, pick);
   li.addEventListener('click', () => { focusCard(k); choose(c); });
   li.addEventListener('focus', () => rove(k));  // however it got focus, Tab goes on from here
