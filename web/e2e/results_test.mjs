@@ -3,9 +3,10 @@
 // no trial span twice, all inside a 1280x800 window, quality and limb bars (when the
 // server sends them), previews drawn (pixels read), the text, duration and source
 // filters, keyboard choice, the performance replayed beside the chosen behaviour in
-// sync, the orbit camera, batch selection; screenshots at 1280x800 and 1920x1080 x2.
-// Checks marked SERVER-FIELD depend on the server's additions of issue #18 (quality,
-// mean_error_m, limbs, root) and are skipped, with a note, while it does not send them.
+// sync (and stopped by posing the puppet), the orbit camera, batch selection, trial
+// descriptions marked as such; the server's explanation of each hit (quality,
+// mean_error_m, limbs) and the walk's root motion; screenshots at 1280x800 and
+// 1920x1080 x2.
 import path from 'node:path';
 import assert from 'node:assert/strict';
 import { makeTake, out, run, importIndex, serve, launch, attach, main } from './harness.mjs';
@@ -13,7 +14,6 @@ import { makeTake, out, run, importIndex, serve, launch, attach, main } from './
 await main(async (failures) => {
   const db = importIndex('index.db', ['cmu/asf-amc/14', 'cmu/bvh-daz/14', 'cmu/asf-amc/02', 'cmu/bvh-daz/02']);
   const url = await serve(db);
-  const notes = [];
   const context = await launch({ width: 1280, height: 800 });
   const page = context.pages()[0] ?? await context.newPage();
   const { waitFor, shot } = attach(page, failures);
@@ -33,15 +33,22 @@ await main(async (failures) => {
   };
   await upload();
 
-  // What the server sends for this performance (to know which fields to check).
+  // What the server sends for this performance: every hit explained.
   const raw = await page.evaluate(async (take) => {
     const token = document.querySelector('meta[name="ps-token"]').content;
     const r = await fetch('/api/query', { method: 'POST', body: JSON.stringify({ take, top: 30 }),
       headers: { 'Content-Type': 'application/json', 'X-Puppetsearch-Token': token } });
     return r.json();
   }, (await import('node:fs')).readFileSync(takePath, 'utf8'));
-  const has = (field) => raw.every((h) => h[field] !== undefined);
-  for (const f of ['quality', 'mean_error_m', 'limbs', 'stem', 'format']) if (!has(f)) notes.push(`SERVER-FIELD ${f} absent: its checks skipped`);
+  for (const f of ['quality', 'mean_error_m', 'limbs', 'stem', 'format']) {
+    assert.ok(raw.every((h) => h[f] !== undefined), `every hit has ${f}: ${JSON.stringify(raw[0])}`);
+  }
+  // The take made from the walk matches the walk best, and well; its legs moved most.
+  const mine = raw.find((h) => h.id === target.id);
+  assert.ok(mine && mine.quality >= 60 && mine.quality >= Math.max(...raw.map((h) => h.quality)) - 5,
+    `the walk's own behaviour matches well: ${JSON.stringify(mine)}; best ${Math.max(...raw.map((h) => h.quality))}`);
+  const moved = Object.fromEntries(mine.limbs.map((l) => [l.name, l.moved]));
+  assert.ok(Math.min(moved.left_leg, moved.right_leg) > Math.max(moved.torso, 0), `a walk moves its legs: ${JSON.stringify(mine.limbs)}`);
 
   // Ten cards; no two of one stem whose spans overlap by more than half; the walk's
   // AMC and BVH hits folded into one card.
@@ -69,15 +76,19 @@ await main(async (failures) => {
   }
   assert.ok(await page.evaluate(() => document.documentElement.scrollHeight <= innerHeight + 1), 'the page does not scroll');
 
-  // Quality in words and limb bars (SERVER-FIELD).
+  // Quality in words and limb bars; the walk's legs made it match.
   const texts = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => ({
-    quality: li.querySelector('.quality')?.textContent, error: li.querySelector('.error')?.textContent,
-    limbs: li.querySelectorAll('.limb').length, fills: [...li.querySelectorAll('.limb .fill')].map((f) => f.style.height),
+    quality: li.querySelector('.quality')?.textContent, level: li.querySelector('.quality')?.classList[1],
+    error: li.querySelector('.error')?.textContent, limbs: li.querySelectorAll('.limb').length, key: [...li.querySelectorAll('.limb.key .name')].map((n) => n.textContent), fills: [...li.querySelectorAll('.limb .fill')].map((f) => f.style.height),
     desc: li.querySelector('.desc').textContent, scope: li.querySelector('.desc .scope')?.textContent, stem: li.dataset.stem,
     id: Number(li.dataset.id), title: li.title })));
-  if (has('quality')) texts.forEach((t) => assert.match(t.quality, /^\d+% match$/));
-  if (has('mean_error_m')) texts.forEach((t) => assert.match(t.error, /^joints \d+ cm off on average$/));
-  if (has('limbs')) texts.forEach((t) => { assert.equal(t.limbs, 5); assert.ok(t.fills.every((h) => /%$/.test(h))); });
+  texts.forEach((t) => assert.match(t.quality, /^\d+% match$/));
+  texts.forEach((t) => assert.match(t.error, /^joints \d+ cm off on average$/));
+  texts.forEach((t) => { assert.equal(t.limbs, 5); assert.ok(t.fills.every((h) => /%$/.test(h))); });
+  const walkCard = texts.find((t) => t.stem === '02_01');
+  assert.ok(walkCard.key.includes('L leg') && walkCard.key.includes('R leg'), `the walk's legs highlighted: ${walkCard.key}`);
+  assert.equal(walkCard.level, 'good', 'a good match looks good');
+  texts.forEach((t) => assert.equal(t.level, parseInt(t.quality, 10) >= 70 ? 'good' : parseInt(t.quality, 10) >= 40 ? 'fair' : 'poor'));
   texts.forEach((t) => assert.ok(t.title.includes(t.desc), 'the whole description in the tooltip'));
   // A trial's description that lists several activities, on a behaviour cut from that
   // trial, is marked "trial:"; the walk's ("walk") is the behaviour's own.
@@ -102,8 +113,8 @@ await main(async (failures) => {
     let n = 0; for (let k = 0; k < d.length; k += 4) if (d[k] > 120 && d[k + 1] > 80 && d[k + 2] < 90) n++;
     return n / (c.width * c.height) > 0.005;
   }), null, { timeout: 15000 }).catch(async (e) => { throw new Error(`${e.message}: previews ${await page.evaluate(painted)}`); });
-  const draws = await page.evaluate(() => window.ps.previewDraws());
-  assert.ok(draws.length === 10 && draws.every((n) => n > 1), `every preview plays: ${draws}`);
+  await waitFor(() => { const d = window.ps.previewDraws(); return d.length === 10 && d.every((n) => n > 1); }, null, { timeout: 10000 })
+    .catch(async (e) => { throw new Error(`${e.message}: every preview plays: ${await page.evaluate(() => window.ps.previewDraws())}`); });
   assert.equal(await page.locator('#error').isVisible(), false, 'no error banner after a search that worked');
   await shot('1-results-1280x800');
 
@@ -140,14 +151,16 @@ await main(async (failures) => {
   await page.locator('#play-pause').click();
   await page.locator('#scrub').fill('30');  // 1 s at the index's 30 fps
   await waitFor(() => Math.abs(window.ps.replay().performanceTime - 1) < 0.05 && window.ps.replay().chosenFrame === 30);
-  // SERVER-FIELD root: the chosen walk travels.
+  // The chosen walk travels with the server's root path: as far as its pelvis went.
   const joints = await page.evaluate((id) => fetch(`/api/behaviors/${id}/joints`).then((r) => r.json()), walk.id);
-  if (joints.root) {
-    const at = () => page.evaluate(() => window.ps.stage.chosen.group.position.clone());
-    const p0 = await at(); await page.locator('#scrub').fill('75'); await page.waitForTimeout(100);
-    const p1 = await at();
-    assert.ok(Math.hypot(p1.x - p0.x, p1.z - p0.z) > 0.5, 'the walk travels');
-  } else notes.push('SERVER-FIELD root absent: the walk stays in place');
+  assert.ok(Array.isArray(joints.root) && joints.root.length === joints.frames.length, `root: one [x, y, z, yaw] a frame (${joints.root_error})`);
+  const at = () => page.evaluate(() => window.ps.stage.chosen.group.position.clone());
+  const p0 = await at(); await page.locator('#scrub').fill('75'); await page.waitForTimeout(100);
+  const p1 = await at();
+  const [q0, q1] = [joints.root[30], joints.root[75]];
+  const went = Math.hypot(q1[0] - q0[0], q1[2] - q0[2]);
+  assert.ok(went > 0.8, `a walk goes somewhere in 1.5 s: ${went} m`);
+  assert.ok(Math.abs(Math.hypot(p1.x - p0.x, p1.z - p0.z) - went) < 0.05, `the figure travels as its root: ${JSON.stringify([p0, p1])} vs ${went} m`);
   await page.locator('#play-pause').click();
   await page.locator('#replay').click();
   assert.equal(await page.evaluate(() => window.ps.replay().on), false, 'the replay stops');
@@ -212,56 +225,39 @@ await main(async (failures) => {
   await page.locator('#filter-min').fill('');
   await waitFor(() => window.ps.cards().length === 10);
 
-  // A large screen (1920x1080 at scale 2, as a 4K display): ten cards fit. Here the
-  // contract's fields are SIMULATED (added to the server's answers in the browser) where
-  // the server does not send them, so that their display is checked today: quality in
-  // words, five limb bars with the legs of a walk highlighted, and a walk that travels.
+  // A large screen (1920x1080 at scale 2, as a 4K display): ten cards fit, the real
+  // answers on them; the chosen walk travels and the camera follows.
   assert.deepEqual(await page.evaluate(() => window.ps.stats.errors), [], 'no request failed');
   await context.close();  // one Chromium at a time
   const big = await launch({ width: 1920, height: 1080, scale: 2, profile: 'profile-4k' });
   const page4k = big.pages()[0] ?? await big.newPage();
   const at4k = attach(page4k, failures);
-  const simulate = (hit) => {
-    if (hit.quality !== undefined) return hit;
-    const mean = 0.02 + hit.distance * 0.6;
-    const q = (e) => Math.round(100 * Math.exp(-e / 0.15));
-    const limbs = [['left_arm', 1.3, 0.3], ['right_arm', 1.2, 0.3], ['left_leg', 0.7, 1], ['right_leg', 0.8, 0.9], ['torso', 1, 0.1]]
-      .map(([name, f, moved]) => ({ name, error_m: mean * f, quality: q(mean * f), moved }));
-    return { ...hit, mean_error_m: mean, quality: q(mean), limbs };
-  };
-  await page4k.route(/\/api\/(live\/)?query$/, async (route) => {
-    const response = await route.fetch(); const body = await response.json();
-    await route.fulfill({ response, json: Array.isArray(body) ? body.map(simulate) : { ...body, results: body.results.map(simulate) } });
-  });
-  await page4k.route(/\/api\/behaviors\/\d+\/joints$/, async (route) => {
-    const response = await route.fetch(); const body = await response.json();
-    // 1.2 m/s forward, turning slowly, for the walks; others in place.
-    const walks = body.behavior?.description === 'walk' || /02_0[12]/.test(body.behavior?.clip ?? '');
-    body.root ??= body.frames.map((_, i) => (walks ? [0.2 * Math.sin(i / 40), 0.93, 1.2 * i / body.fps, 0.004 * i] : [0, 0.93, 0, 0]));
-    await route.fulfill({ response, json: body });
-  });
   await page4k.goto(url);
   await at4k.waitFor(() => document.getElementById('status').textContent.includes('behaviours'));
   await page4k.setInputFiles('#upload', takePath);
   await at4k.waitFor(() => window.ps.stats.resultsShownMs.length > 0, null, { timeout: 30000 });
   const cards4k = await page4k.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => ({
-    quality: li.querySelector('.quality')?.textContent, error: li.querySelector('.error')?.textContent,
-    limbs: li.querySelectorAll('.limb').length, key: [...li.querySelectorAll('.limb.key .name')].map((n) => n.textContent) })));
+    quality: li.querySelector('.quality')?.textContent, level: li.querySelector('.quality')?.classList[1],
+    error: li.querySelector('.error')?.textContent, limbs: li.querySelectorAll('.limb').length, key: [...li.querySelectorAll('.limb.key .name')].map((n) => n.textContent) })));
   cards4k.forEach((c) => {
     assert.match(c.quality, /^\d+% match$/); assert.match(c.error, /^joints \d+ cm off on average$/); assert.equal(c.limbs, 5);
   });
-  assert.deepEqual(cards4k[0].key, ['L leg', 'R leg'], 'the legs made the walk match');
-  await page4k.locator('#results li').first().click();
+  const walk4k = await page4k.evaluate(() => window.ps.cards().findIndex((c) => c.stem === '02_01'));
+  assert.ok(cards4k[walk4k].key.includes('L leg') && cards4k[walk4k].key.includes('R leg'), 'the legs made the walk match');
+  await page4k.locator('#results li').nth(walk4k).click();
   await at4k.waitFor(() => window.ps.player().frame > 3);
   const where = () => page4k.evaluate(() => ({ figure: window.ps.stage.chosen.group.position.clone(), target: window.ps.stage.target.clone() }));
   const w0 = await where(); await page4k.waitForTimeout(700); const w1 = await where();
-  assert.ok(Math.abs(w1.figure.z - w0.figure.z) > 0.3, `the walk travels: ${w0.figure.z} -> ${w1.figure.z}`);
-  assert.ok(Math.abs(w1.target.z - w0.target.z) > 0.05, 'the camera follows');
+  const apart = (a, b) => Math.hypot(b.x - a.x, b.z - a.z);
+  assert.ok(apart(w0.figure, w1.figure) > 0.3, `the walk travels: ${JSON.stringify([w0.figure, w1.figure])}`);
+  assert.ok(apart(w0.target, w1.target) > 0.05, 'the camera follows');
   const boxes4k = await page4k.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => li.getBoundingClientRect().toJSON()));
   assert.equal(boxes4k.length, 10);
   boxes4k.forEach((box) => assert.ok(box.bottom <= 1080 && box.right <= 1920, `card inside the large window: ${JSON.stringify(box)}`));
   await at4k.shot('5-results-1920x1080x2');
-  await page4k.locator('#results li').nth(1).screenshot({ path: path.join(out, '5b-card-x2.png') });
+  // The chosen walk's card, focused: its whole description over the text column, its select box visible.
+  await page4k.locator('#results li').nth(walk4k).screenshot({ path: path.join(out, '5b-card-x2.png') });
+  assert.ok(await page4k.locator('#results li').nth(walk4k).locator('.select').isVisible());
   // With every field shown, the cards still fit 1280x800, descriptions included.
   await page4k.setViewportSize({ width: 1280, height: 800 });
   await page4k.waitForTimeout(300);
@@ -272,5 +268,4 @@ await main(async (failures) => {
   fit.forEach((f) => assert.ok(f.bottom <= 800 && f.right <= 1280 && f.descTop + 14 <= f.cardBottom, `fits: ${JSON.stringify(f)}`));
   await at4k.shot('6-all-fields-1280x800');
   assert.deepEqual(await page4k.evaluate(() => window.ps.stats.errors), [], 'no request failed (large screen)');
-  notes.forEach((n) => console.log(n));
 });

@@ -17,10 +17,10 @@ const selected = new Set();  // behaviour ids ticked for export
 let chosenId = null;
 
 const fileName = (clip) => clip.split('/').pop();
-export const stemOf = (hit) => hit.stem || fileName(hit.clip).replace(/\.[^.]*$/, '');
-export const formatOf = (hit) => (hit.format || (fileName(hit.clip).match(/\.([^.]+)$/)?.[1] ?? '')).toLowerCase();
+// The server names each hit's trial and format (the same trial in two formats shares the stem).
+export const stemOf = (hit) => hit.stem;
+export const formatOf = (hit) => hit.format;
 const spanOf = (hit) => [hit.start_frame / hit.fps, hit.end_frame / hit.fps];
-const durationOf = (hit) => hit.duration_s ?? (hit.end_frame - hit.start_frame) / hit.fps;
 
 // Folds hits (best first) into at most `max` cards: a hit joins an earlier card of the
 // same stem when their spans (seconds) overlap by more than half of the shorter one.
@@ -50,20 +50,6 @@ export function resultsFilter() {
   if (Number.isFinite(max)) f.max_s = max;
   if ($('filter-source').value) f.source = $('filter-source').value;
   return Object.keys(f).length ? f : undefined;
-}
-
-// The same test the server applies, so that the cards obey the filter also where the
-// server does not know it yet.
-export function passes(hit, f) {
-  if (!f) return true;
-  if (f.text) {
-    const hay = `${hit.description || ''} ${hit.clip}`.toLowerCase();
-    if (!f.text.toLowerCase().split(/\s+/).filter(Boolean).every((w) => hay.includes(w))) return false;
-  }
-  const d = durationOf(hit);
-  if (f.min_s !== undefined && d < f.min_s) return false;
-  if (f.max_s !== undefined && d > f.max_s) return false;
-  return !f.source || formatOf(hit) === f.source;
 }
 
 // CMU's index.tsv describes a whole trial in one line, often a list of activities
@@ -143,7 +129,12 @@ function card(c, k) {
   const info = el('div', 'info');
   const top = el('div', 'top');
   top.append(el('span', 'rank', `#${k + 1}`));
-  if (hit.quality !== undefined) top.append(el('span', 'quality', `${Math.round(hit.quality)}% match`));
+  if (hit.quality !== undefined) {
+    // Coloured by level, so that a weak best match does not look like a good one.
+    const q = el('span', `quality ${hit.quality >= 70 ? 'good' : hit.quality >= 40 ? 'fair' : 'poor'}`, `${Math.round(hit.quality)}% match`);
+    q.title = '100% is the same motion; 37% is 15 cm off on average, after aligning the two in time';
+    top.append(q);
+  }
   else top.append(el('span', 'score', `dist. ${hit.distance?.toFixed(3) ?? hit.score.toFixed(3)}`));  // an older server
   const pick = el('label', 'select'); const box = el('input'); box.type = 'checkbox';
   box.checked = selected.has(hit.id); box.tabIndex = -1;
@@ -189,13 +180,13 @@ function card(c, k) {
 
 export function showResults(results, { partial = false } = {}) {
   previews.forEach((p) => p.stop()); previews = [];
-  const filter = resultsFilter();
-  const shown = results.filter((h) => passes(h, filter));
   const hadFocus = $('results').contains(document.activeElement) ? cards.findIndex((c) => c.li.contains(document.activeElement)) : -1;
-  cards = foldResults(shown);
+  cards = foldResults(results);
   const list = $('results');
   list.replaceChildren(...cards.map(card));
-  const folded = shown.length - cards.length;
+  const folded = cards.reduce((n, c) => n + c.also.length, 0);  // not the hits past the tenth card
+  // The server ranks only the behaviours passing the filter, so every hit is shown.
+  const filter = resultsFilter();
   $('results-note').textContent = partial ? '(refreshing while you perform)'
     : !cards.length ? (filter ? 'no result passes the filter' : 'no results')
       : `(${cards.length} best${folded > 0 ? `; ${folded} other formats of the same takes folded in` : ''})`;
