@@ -97,11 +97,14 @@ try {
     await page.setInputFiles('#upload', take);
     await poll((n) => window.ps.stats.resultsShownMs.length > n, before.n);
     const state = await page.evaluate(() => ({ frames: window.ps.stats.frameLatencyMs.splice(0), errors: window.ps.stats.errors.slice(),
-      cards: window.ps.cards().length, ms: window.ps.stats.resultsShownMs.at(-1) }));
+      cards: window.ps.cards().length, ms: window.ps.stats.resultsShownMs.at(-1), query: window.ps.stats.lastQueryMs,
+      // "last query N ms (server M ms)": the final query's round trip and the server's part of it
+      server: Number(document.querySelector('#debug-lines [data-key="query"]')?.textContent.match(/server ([\d.]+) ms/)?.[1]) }));
     if (state.errors.length) throw new Error(`the page reported errors: ${state.errors.join('; ')}`);
     if (!state.cards) throw new Error(`no results for a take of ${b.clip}`);
     takeFrames.push(...state.frames);
-    shown.push({ clip: path.basename(b.clip), ms: Math.round(state.ms), cards: state.cards });
+    shown.push({ clip: path.basename(b.clip), ms: Math.round(state.ms), query_ms: Math.round(state.query),
+      server_ms: Number.isFinite(state.server) ? state.server : null, cards: state.cards });
     await page.waitForTimeout(1500);  // the previews load before the next take
   }
   const s = await page.evaluate(() => window.ps.stats);
@@ -110,6 +113,7 @@ try {
     results_shown_after_end_ms: { runs: shown, ...summary(shown.map((r) => r.ms)) },
     [attached ? 'device_frame_to_screen_ms' : 'virtual_frame_to_screen_ms']: summary(live),
     take_frame_to_screen_ms: summary(takeFrames),
+    // Frame latencies are within ± half the clock sync's round trip.
     clock_sync_rtt_ms: s.clockRttMs, load_average: os.loadavg()[0], page_errors: pageErrors,
   };
   console.log(JSON.stringify(report, null, 2));
