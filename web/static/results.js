@@ -189,7 +189,7 @@ export function showResults(results, { partial = false } = {}) {
   const filter = resultsFilter();
   $('results-note').textContent = partial ? '(refreshing while you perform)'
     : !cards.length ? (filter ? 'no result passes the filter' : 'no results')
-      : `(${cards.length} best${folded > 0 ? `; ${folded} other formats of the same takes folded in` : ''})`;
+      : `(${cards.length} best${folded > 0 ? `; ${folded === 1 ? 'another format of the same take' : `${folded} other formats of the same takes`} folded in` : ''})`;
   const current = Math.max(0, cards.findIndex((c) => c.hit.id === chosenId));
   rove(current);
   if (hadFocus >= 0 && cards.length) focusCard(Math.min(hadFocus, cards.length - 1));
