@@ -21,21 +21,42 @@ await main(async (failures) => {
   let { waitFor, shot } = attach(page, failures);
   const angles = () => page.evaluate(() => window.ps.puppet.angles.slice());
   const shown = () => page.evaluate(() => window.ps.stats.resultsShownMs.length);
+  // The error banner's text while it shows, else ''.
+  const banner = () => page.evaluate(() => (getComputedStyle(document.getElementById('error')).display !== 'none'
+    ? document.querySelector('#error .text').textContent : ''));
+  // Waits until `fn` holds in the page, failing at once with the banner's text if an
+  // error shows instead (a take the server would not write, say).
+  const untilOrError = async (fn, arg, { timeout = 20000 } = {}) => {
+    for (const end = Date.now() + timeout; !(await page.evaluate(fn, arg));) {
+      const error = await banner();
+      if (error) throw new Error(`the page shows an error: ${error}`);
+      if (Date.now() > end) {
+        const state = await page.evaluate(() => ({ errors: window.ps.stats.errors, note: document.getElementById('timeline-note').textContent,
+          status: document.getElementById('status').textContent, recording: window.ps.recording(), shown: window.ps.stats.resultsShownMs.length }));
+        throw new Error(`timed out waiting for ${fn}: ${JSON.stringify(state)}`);
+      }
+      await page.waitForTimeout(50);
+    }
+  };
+  // The download a click on `selector` starts (or the error the page shows instead).
+  const downloadFrom = async (selector) => {
+    let got = null;
+    const waiting = page.waitForEvent('download', { timeout: 20000 }).then((d) => { got = d; }, () => {});
+    await page.locator(selector).click();
+    for (const end = Date.now() + 20000; !got && Date.now() < end;) {
+      const error = await banner();
+      if (error) throw new Error(`${selector}: the page shows an error instead of a download: ${error}`);
+      await page.waitForTimeout(50);
+    }
+    await waiting;
+    assert.ok(got, `${selector} downloaded nothing`);
+    return got;
+  };
   await page.goto(url);
   await waitFor(() => document.getElementById('status').textContent.includes('behaviours'));
   await waitFor(() => window.ps.stats.frames > 10);
   const t0 = Date.now();
   const phase = (name) => console.log(`${((Date.now() - t0) / 1000).toFixed(1)} s: ${name}`);
-  // UNTIL the server has POST /api/take/format and /api/live/take (session 8's contract),
-  // the page writes take text itself after their 404, which Chromium logs as a console
-  // error: only then are those messages forgiven (at the end). Make it strict once merged.
-  const serverWritesTakes = await page.evaluate(async () => {
-    const token = document.querySelector('meta[name="ps-token"]').content;
-    const r = await fetch('/api/take/format', { method: 'POST', body: JSON.stringify({ frames: [] }),
-      headers: { 'Content-Type': 'application/json', 'X-Puppetsearch-Token': token } });
-    return r.status !== 404;
-  });
-
   // Words, grouped by limb, the torso's controls in sight without scrolling.
   assert.equal(await page.locator('label[for=dof-l_shoulder_abd]').textContent(), 'raise sideways');
   assert.equal(await page.locator('label[for=dof-r_knee_flex]').textContent(), 'bend knee');
@@ -185,7 +206,7 @@ await main(async (failures) => {
   await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownSpace);
   // That live performance saves as a take too.
   await waitFor(() => !document.getElementById('take-save').disabled);
-  const [liveDownload] = await Promise.all([page.waitForEvent('download'), page.locator('#take-save').click()]);
+  const liveDownload = await downloadFrom('#take-save');
   const liveTake = path.join(out, 'live-' + liveDownload.suggestedFilename());
   await liveDownload.saveAs(liveTake);
   const liveRows = readFileSync(liveTake, 'utf8').split('\n').filter((l) => l && !l.startsWith('#'));
@@ -247,10 +268,10 @@ await main(async (failures) => {
   await page.locator('#key-repeat').fill('3');
   const shownPlay = await shown();
   await page.locator('#key-play').click();
-  await waitFor(() => window.ps.lastFrame()?.source === 'take');
+  await untilOrError(() => window.ps.lastFrame()?.source === 'take');
   await page.waitForTimeout(1500);
   await shot('5-performing');
-  await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownPlay, { timeout: 30000 });
+  await untilOrError((n) => window.ps.stats.resultsShownMs.length > n, shownPlay, { timeout: 30000 });
   const behaviors = await page.evaluate(() => fetch('/api/behaviors').then((r) => r.json()));
   const ids = await page.evaluate(() => [...document.querySelectorAll('#results [data-id]')].map((e) => Number(e.dataset.id)));
   assert.ok(ids.length >= 5, `results shown: ${ids}`);
@@ -258,13 +279,15 @@ await main(async (failures) => {
   const stem = (b) => b.stem ?? path.basename(b.clip).replace(/\.[^.]*$/, '');
   assert.ok(hits.some((b) => jumpingJacks.includes(stem(b))), `a jumping jacks trial (${jumpingJacks}) among ${hits.map(stem)}`);
   assert.ok(hits.some((b) => /jumping jacks/.test(b.description)), 'its description says jumping jacks');
+  // The server wrote the keys' take (POST /api/take/format): nothing shows as an error.
+  assert.ok(await page.evaluate(() => document.getElementById('error').hidden), 'no error banner after playing the keys');
   await page.waitForTimeout(500);
   await shot('6-results');
 
   phase('save and upload');
   // Save the performance as a take, re-read it, and upload it back: it plays as a take.
   await waitFor(() => !document.getElementById('take-save').disabled);
-  const [download] = await Promise.all([page.waitForEvent('download'), page.locator('#take-save').click()]);
+  const download = await downloadFrom('#take-save');
   assert.match(download.suggestedFilename(), /^performance-\d{4}-\d\d-\d\d-\d{6}\.take\.csv$/);
   const saved = path.join(out, download.suggestedFilename());
   await download.saveAs(saved);
@@ -277,7 +300,7 @@ await main(async (failures) => {
   await page.setInputFiles('#upload', saved);
   await waitFor((name) => document.getElementById('status').textContent.includes(name), download.suggestedFilename());
   await waitFor(() => window.ps.lastFrame()?.source === 'take');
-  await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shownUpload, { timeout: 30000 });
+  await untilOrError((n) => window.ps.stats.resultsShownMs.length > n, shownUpload, { timeout: 30000 });
   const errors = await page.evaluate(() => window.ps.stats.errors.filter((e) => !e.includes('live frame')));
   assert.deepEqual(errors, [], 'no request failed');
   await context.close();
@@ -295,7 +318,4 @@ await main(async (failures) => {
   await waitFor(() => window.ps.handles.hover === 12);
   await shot('7-hidpi');
   phase('the 1920x1080x2 page');
-  if (!serverWritesTakes) {
-    for (let i = failures.length - 1; i >= 0; i--) if (/status of 404/.test(failures[i])) failures.splice(i, 1);
-  }
 });
