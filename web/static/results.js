@@ -17,10 +17,10 @@ const selected = new Set();  // behaviour ids ticked for export
 let chosenId = null;
 
 const fileName = (clip) => clip.split('/').pop();
-export const stemOf = (hit) => hit.stem || fileName(hit.clip).replace(/\.[^.]*$/, '');
-export const formatOf = (hit) => (hit.format || (fileName(hit.clip).match(/\.([^.]+)$/)?.[1] ?? '')).toLowerCase();
+// The server names each hit's trial and format (the same trial in two formats shares the stem).
+export const stemOf = (hit) => hit.stem;
+export const formatOf = (hit) => hit.format;
 const spanOf = (hit) => [hit.start_frame / hit.fps, hit.end_frame / hit.fps];
-const durationOf = (hit) => hit.duration_s ?? (hit.end_frame - hit.start_frame) / hit.fps;
 
 // Folds hits (best first) into at most `max` cards: a hit joins an earlier card of the
 // same stem when their spans (seconds) overlap by more than half of the shorter one.
@@ -52,27 +52,29 @@ export function resultsFilter() {
   return Object.keys(f).length ? f : undefined;
 }
 
-// The same test the server applies, so that the cards obey the filter also where the
-// server does not know it yet.
-export function passes(hit, f) {
-  if (!f) return true;
-  if (f.text) {
-    const hay = `${hit.description || ''} ${hit.clip}`.toLowerCase();
-    if (!f.text.toLowerCase().split(/\s+/).filter(Boolean).every((w) => hay.includes(w))) return false;
-  }
-  const d = durationOf(hit);
-  if (f.min_s !== undefined && d < f.min_s) return false;
-  if (f.max_s !== undefined && d > f.max_s) return false;
-  return !f.source || formatOf(hit) === f.source;
+// CMU's index.tsv describes a whole trial in one line, often a list of activities
+// ("jumping jacks, jog, squats"), and every behaviour cut from that trial carries it.
+// A description that lists several activities, in a clip cut into several behaviours,
+// is the trial's, not the behaviour's: the card says "trial:". The behaviours per clip
+// come from GET /api/behaviors, read once.
+let perClip = null;  // clip path -> number of behaviours
+const loadClips = () => fetch('/api/behaviors').then((r) => (r.ok ? r.json() : [])).then((list) => {
+  perClip = new Map();
+  for (const b of list) perClip.set(b.clip, (perClip.get(b.clip) || 0) + 1);
+}).catch(() => {});
+export function trialOnly(hit) {
+  const activities = (hit.description || '').split(/[,;]/).filter((w) => w.trim()).length;
+  return activities > 1 && (!perClip || (perClip.get(hit.clip) ?? 2) > 1);
 }
 
 export const selectedIds = () => cards.filter((c) => selected.has(c.hit.id)).map((c) => c.hit.id);
 export const cardsShown = () => cards.map((c) => ({ id: c.hit.id, stem: c.stem, format: c.format, span: spanOf(c.hit),
-  also: c.also.map((h) => ({ id: h.id, format: formatOf(h) })), quality: c.hit.quality }));
+  also: c.also.map((h) => ({ id: h.id, format: formatOf(h) })), quality: c.hit.quality, trial: trialOnly(c.hit) }));
 export const previewDraws = () => previews.map((p) => p.draws());
 
 export function initResults(opts) {
   options = opts;
+  loadClips();
   let timer = 0;
   const changed = (delay) => { clearTimeout(timer); timer = setTimeout(() => opts.onFilterChange(), delay); };
   $('filter-text').addEventListener('input', () => changed(300));
@@ -127,7 +129,12 @@ function card(c, k) {
   const info = el('div', 'info');
   const top = el('div', 'top');
   top.append(el('span', 'rank', `#${k + 1}`));
-  if (hit.quality !== undefined) top.append(el('span', 'quality', `${Math.round(hit.quality)}% match`));
+  if (hit.quality !== undefined) {
+    // Coloured by level, so that a weak best match does not look like a good one.
+    const q = el('span', `quality ${hit.quality >= 70 ? 'good' : hit.quality >= 40 ? 'fair' : 'poor'}`, `${Math.round(hit.quality)}% match`);
+    q.title = '100% is the same motion; 37% is 15 cm off on average, after aligning the two in time';
+    top.append(q);
+  }
   else top.append(el('span', 'score', `dist. ${hit.distance?.toFixed(3) ?? hit.score.toFixed(3)}`));  // an older server
   const pick = el('label', 'select'); const box = el('input'); box.type = 'checkbox';
   box.checked = selected.has(hit.id); box.tabIndex = -1;
@@ -152,11 +159,18 @@ function card(c, k) {
   formats.append(el('span', 'fmt', c.format.toUpperCase()));
   const others = [...new Set(c.also.map(formatOf).filter((f) => f !== c.format))];
   if (others.length) { formats.append(el('span', 'also', `also as ${others.map((f) => f.toUpperCase()).join(', ')}`)); li.dataset.also = c.also.map((h) => h.id).join(','); }
-  const desc = el('div', 'desc', hit.description || '—');
+  const trial = trialOnly(hit);
+  const desc = el('div', 'desc');
+  if (trial) {
+    desc.append(el('span', 'scope', 'trial: '));
+    desc.title = `the description of the whole trial ${c.stem}; this behaviour is one part of it`;
+  }
+  desc.append(hit.description || '—');
   info.append(desc);
-  li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${hit.description || ''}`;
+  li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${trial ? 'trial: ' : ''}${hit.description || ''}`;
   li.setAttribute('aria-label', `#${k + 1}${hit.quality !== undefined ? `, ${Math.round(hit.quality)}% match` : ''}, ` +
-    `${c.stem} ${s0.toFixed(1)} to ${s1.toFixed(1)} s, ${c.format}${others.length ? ` and ${others.join(', ')}` : ''}: ${hit.description || ''}`);
+    `${c.stem} ${s0.toFixed(1)} to ${s1.toFixed(1)} s, ${c.format}${others.length ? ` and ${others.join(', ')}` : ''}: ` +
+    `${trial ? 'trial: ' : ''}${hit.description || ''}`);
   li.append(canvas, info, formats, pick);
   li.addEventListener('click', () => { focusCard(k); choose(c); });
   li.addEventListener('focus', () => rove(k));  // however it got focus, Tab goes on from here
@@ -166,16 +180,16 @@ function card(c, k) {
 
 export function showResults(results, { partial = false } = {}) {
   previews.forEach((p) => p.stop()); previews = [];
-  const filter = resultsFilter();
-  const shown = results.filter((h) => passes(h, filter));
   const hadFocus = $('results').contains(document.activeElement) ? cards.findIndex((c) => c.li.contains(document.activeElement)) : -1;
-  cards = foldResults(shown);
+  cards = foldResults(results);
   const list = $('results');
   list.replaceChildren(...cards.map(card));
-  const folded = shown.length - cards.length;
+  const folded = cards.reduce((n, c) => n + c.also.length, 0);  // not the hits past the tenth card
+  // The server ranks only the behaviours passing the filter, so every hit is shown.
+  const filter = resultsFilter();
   $('results-note').textContent = partial ? '(refreshing while you perform)'
     : !cards.length ? (filter ? 'no result passes the filter' : 'no results')
-      : `(${cards.length} best${folded > 0 ? `; ${folded} other formats of the same takes folded in` : ''})`;
+      : `(${cards.length} best${folded > 0 ? `; ${folded === 1 ? 'another format of the same take' : `${folded} other formats of the same takes`} folded in` : ''})`;
   const current = Math.max(0, cards.findIndex((c) => c.hit.id === chosenId));
   rove(current);
   if (hadFocus >= 0 && cards.length) focusCard(Math.min(hadFocus, cards.length - 1));
