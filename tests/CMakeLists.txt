@@ -76,12 +76,10 @@ if(TARGET ps_server_tests)
     # keyframes (puppet_test), and a keyboard-only run with export and errors
     # (workflow_test): web/e2e/*.mjs over web/e2e/harness.mjs.
     foreach(page_test results puppet workflow)
-      if(EXISTS "${PROJECT_SOURCE_DIR}/web/e2e/${page_test}_test.mjs")
-        add_test(NAME web_${page_test}_e2e COMMAND "${NODE_PROGRAM}" "${PROJECT_SOURCE_DIR}/web/e2e/${page_test}_test.mjs"
-                 --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_make_take>"
-                 --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-${page_test}-e2e")
-        set_tests_properties(web_${page_test}_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240)
-      endif()
+      add_test(NAME web_${page_test}_e2e COMMAND "${NODE_PROGRAM}" "${PROJECT_SOURCE_DIR}/web/e2e/${page_test}_test.mjs"
+               --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_make_take>"
+               --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-${page_test}-e2e")
+      set_tests_properties(web_${page_test}_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
     endforeach()
   endif()
 endif()

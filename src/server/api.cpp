@@ -72,10 +72,13 @@ std::optional<Answered> query_take(WebServer::State& s, const Take& take, const 
   return Answered{std::move(ix), std::move(hits)};
 }
 
-// The hits for the page, each explained against the take on the query skeleton.
-json page_hits(const Answered& answered, const Take& take) {
+// The hits for the page, each explained against the take on the query skeleton unless
+// the body says "explain": false.
+json page_hits(const Answered& answered, const Take& take, const QuerySettings& settings, bool explain) {
+  if (!explain) return hits_json(*answered.hits);
   auto performance = take_features(answered.ix->loaded, take);
-  return explained_hits_json(answered.ix->loaded, performance ? &*performance : nullptr, *answered.hits);
+  return explained_hits_json(answered.ix->loaded, performance ? &*performance : nullptr, *answered.hits,
+                             settings.threads);
 }
 
 void send_busy(const WebServer::State& s, httplib::Response& res) {
@@ -271,6 +274,8 @@ void register_api(WebServer::State& state) {
     if (!settings) return send_error(res, settings.error());
     auto filter = body_filter(body);
     if (!filter) return send_error(res, filter.error());
+    auto explain = body_explain(body);
+    if (!explain) return send_error(res, explain.error());
     auto take = body_take(body);
     if (!take) return send_error(res, take.error());
     auto queried = query_take(st, *take, *settings, *filter);
@@ -278,7 +283,7 @@ void register_api(WebServer::State& state) {
     if (!queried->hits) return send_error(res, queried->hits.error());
     res.set_header("Server-Timing", fmt::format("query;dur={:.1f}",
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count()));
-    send_json(res, page_hits(*queried, *take));
+    send_json(res, page_hits(*queried, *take, *settings, *explain));
   }));
 
   http.Post("/api/take/joints", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
@@ -321,6 +326,8 @@ void register_api(WebServer::State& state) {
     if (!settings) return send_error(res, settings.error());
     auto filter = body_filter(body);
     if (!filter) return send_error(res, filter.error());
+    auto explain = body_explain(body);
+    if (!explain) return send_error(res, explain.error());
     auto range = body_time_range(body, host_now_s());
     if (!range) return send_error(res, range.error());
     auto take = take_from_frames(st.hub.between(range->from_s, range->to_s));
@@ -328,7 +335,7 @@ void register_api(WebServer::State& state) {
     auto queried = query_take(st, *take, *settings, *filter);
     if (!queried) return send_busy(st, res);
     if (!queried->hits) return send_error(res, queried->hits.error());
-    json results = page_hits(*queried, *take);
+    json results = page_hits(*queried, *take, *settings, *explain);
     const double elapsed_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
     send_json(res, {{"frames", take->samples()}, {"duration_s", take->times_s.back()},

@@ -1,11 +1,14 @@
 #include "server/results.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <optional>
 #include <cctype>
 #include <cmath>
 
 #include "app/query_json.hpp"
 #include "app/query_settings.hpp"
+#include "core/worker_pool.hpp"
 #include "features/velocity_histogram.hpp"
 #include "retrieval/explain.hpp"
 
@@ -77,6 +80,13 @@ Expected<ResultFilter> body_filter(const json& body) {
   return out;
 }
 
+Expected<bool> body_explain(const json& body) {
+  const auto it = body.find("explain");
+  if (it == body.end() || it->is_null()) return true;
+  if (!it->is_boolean()) return make_error(ErrorKind::usage, "\"explain\" must be true or false");
+  return it->get<bool>();
+}
+
 Expected<std::vector<QueryHit>> filtered_query(
     const std::function<Expected<std::vector<QueryHit>>(int top)>& query, const ResultFilter& filter, int top) {
   if (!filter.active()) return query(top);
@@ -96,20 +106,28 @@ Expected<std::vector<QueryHit>> filtered_query(
 }
 
 json explained_hits_json(const LoadedIndex& index, const FeatureMatrix* performance,
-                         const std::vector<QueryHit>& hits) {
+                         const std::vector<QueryHit>& hits, int threads) {
   json out = hits_json(hits);
   if (performance == nullptr || performance->rows() == 0 || !index.set) return out;
   const Eigen::VectorXf histogram = joint_velocity_histogram(*performance);
+  // Each hit's alignment is independent: the threads take hits in turn.
+  std::vector<std::optional<MatchExplanation>> why(hits.size());
+  std::atomic<std::size_t> next{0};
+  WorkerPool::shared().run(std::max(1, std::min<int>(threads, static_cast<int>(hits.size()))), [&] {
+    for (std::size_t h = next++; h < hits.size(); h = next++) {
+      const int b = hits[h].match.index;
+      if (b < 0 || b >= index.set->size()) continue;
+      why[h] = explain_match(*performance, index.set->model(b).features, histogram);
+    }
+  });
   for (std::size_t h = 0; h < hits.size(); ++h) {
-    const int b = hits[h].match.index;
-    if (b < 0 || b >= index.set->size()) continue;
-    const MatchExplanation why = explain_match(*performance, index.set->model(b).features, histogram);
+    if (!why[h]) continue;
     json& hit = out[h];
-    hit["quality"] = match_quality(why.mean_error_m);
-    hit["mean_error_m"] = std::round(why.mean_error_m * 1e4) / 1e4;
+    hit["quality"] = match_quality(why[h]->mean_error_m);
+    hit["mean_error_m"] = std::round(why[h]->mean_error_m * 1e4) / 1e4;
     json limbs = json::array();
     for (int l = 0; l < kLimbCount; ++l) {
-      const LimbMatch& limb = why.limbs[static_cast<std::size_t>(l)];
+      const LimbMatch& limb = why[h]->limbs[static_cast<std::size_t>(l)];
       limbs.push_back({{"name", std::string(limb_name(static_cast<Limb>(l)))},
                        {"error_m", std::round(limb.error_m * 1e4) / 1e4},
                        {"quality", match_quality(limb.error_m)},

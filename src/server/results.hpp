@@ -29,6 +29,10 @@ struct ResultFilter {
 // the field that is of the wrong type or out of range.
 Expected<ResultFilter> body_filter(const nlohmann::json& body);
 
+// The body's optional "explain" (default true): false leaves the explanation out, for
+// the page's queries while a performance goes on (quicker; the final one explains).
+Expected<bool> body_explain(const nlohmann::json& body);
+
 // Runs `query` (a ranking with the given top) so that `top` hits passing `filter` come
 // back, renumbered 1..: first over a few times `top`, then over everything when the
 // filter is narrow.
@@ -37,8 +41,9 @@ Expected<std::vector<QueryHit>> filtered_query(
 
 // hits_json with, per hit, "stem", "format", "quality" (0..100), "mean_error_m" and
 // "limbs" ([{name, error_m, quality, moved}]) from aligning `performance` (the query's
-// features on the index's query skeleton; null: no explanation) with the behaviour.
+// features on the index's query skeleton; null: no explanation) with the behaviour,
+// the hits shared between `threads` threads.
 nlohmann::json explained_hits_json(const LoadedIndex& index, const FeatureMatrix* performance,
-                                   const std::vector<QueryHit>& hits);
+                                   const std::vector<QueryHit>& hits, int threads = 1);
 
 }  // namespace ps::server

@@ -40,6 +40,18 @@ TEST_F(ServerTest, HitsAreExplainedInPlainTerms) {
   ASSERT_NE(self, hits.end());
   for (const json& hit : hits) EXPECT_LE((*self)["mean_error_m"].get<double>(), hit["mean_error_m"].get<double>() + 1e-9);
   EXPECT_GT((*self)["quality"].get<int>(), 50) << "a retargeted copy is a close match";
+  // Without the explanation (the page's queries while it records): the same ranking.
+  auto quick = post("/api/query", {{"take", take_text_of(b)}, {"top", 5}, {"explain", false}});
+  ASSERT_TRUE(quick);
+  const json plain = json::parse(quick->body);
+  ASSERT_EQ(plain.size(), hits.size());
+  for (std::size_t i = 0; i < plain.size(); ++i) {
+    EXPECT_EQ(plain[i]["id"], hits[i]["id"]);
+    EXPECT_FALSE(plain[i].contains("quality"));
+  }
+  auto bad = post("/api/query", {{"take", take_text_of(b)}, {"explain", "yes"}});
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 400);
 }
 
 TEST_F(ServerTest, FilterNarrowsTheRankingByWordsDurationAndFormat) {

@@ -10,6 +10,7 @@ import { initResults, showResults, markChosen, resultsFilter, selectedIds, cards
 import { Replay } from './replay.js';
 import { showError, clearError, confirm, debug, setupFeedback } from './feedback.js';
 import { setupExport } from './export.js';
+import { pausePreviews } from './preview.js';
 
 const $ = (id) => document.getElementById(id);
 const token = document.querySelector('meta[name="ps-token"]').content;
@@ -174,7 +175,9 @@ async function runQuery(query, endedAt) {
   const started = performance.now();
   try {
     const out = query.take !== undefined ? { results: await api('/api/query', { ...settings(), take: query.take }) }
-      : await api('/api/live/query', { ...settings(), from_s: query.from_s, to_s: query.to_s });
+      // While the performance goes on, no explanation: quicker, so that the final query
+      // does not wait behind a partial one.
+      : await api('/api/live/query', { ...settings(), from_s: query.from_s, to_s: query.to_s, explain: !query.partial });
     stats.lastQueryMs = performance.now() - started;
     debug('query', `last query ${stats.lastQueryMs.toFixed(0)} ms (server ${out.elapsed_ms ? out.elapsed_ms.toFixed(0) : '?'} ms)`);
     clearError();
@@ -186,6 +189,7 @@ async function runQuery(query, endedAt) {
     }
   } catch (e) {
     stats.errors.push(e.message);
+    if (!query.partial) pausePreviews(false);
     markStale('these results are from an earlier performance: the last query failed');
     showError(`The search failed: ${e.message}`);
   }
@@ -202,6 +206,7 @@ function startRecording(from_s = lastFrame ? lastFrame.t : serverNow()) {
   if (recording) return;
   replay.stopReplay();
   recording = { from_s };
+  pausePreviews(true);
   markStale('from your previous performance; recording a new one');
   $('record').classList.add('on'); $('record').textContent = '■ stop';
   // Results refresh while the performance goes on: the last 3 s, every second.
@@ -291,6 +296,7 @@ initResults({ getMotion, onChoose: (hit) => choose(hit), stats,
 
 // New results: no longer stale, the empty state only when nothing passes.
 function showPage(results, partial) {
+  if (!partial) pausePreviews(false);
   showResults(results, { partial });
   $('results').classList.remove('stale');
   const none = cardsShown().length === 0;

@@ -8,6 +8,11 @@ import * as THREE from './three.module.js';
 import { Body, standingHeight } from './body.js';
 
 const BUDGET_MS = 5;
+// A card is redrawn at most this often (10 per second): each draw reads the shared
+// renderer back into the card's canvas, which waits for the GPU (or the CPU, with
+// software WebGL), and the page's other work (queries, the live view) comes first.
+const CARD_INTERVAL_MS = 100;
+let paused = false;
 const VIEW = { yaw: 0.65, pitch: 0.28, distance: 3.4 };
 let shared = null;  // {renderer, scene, camera, body, bones}
 const active = new Set();
@@ -69,12 +74,19 @@ function frame(now) {
   const started = performance.now();
   // The longest-waiting first, so every card gets its turn.
   for (const item of [...active].sort((a, b) => a.drawnAt - b.drawnAt)) {
+    // Sorted: the rest waited less. Paused, a new card still gets its first picture.
+    if ((paused && item.draws > 0) || now - item.drawnAt < CARD_INTERVAL_MS) break;
     if (item.canvas.isConnected && item.motion.frames.length) draw(item, now);
     if (performance.now() - started > BUDGET_MS) break;
   }
   scheduled = true;
   requestAnimationFrame(frame);
 }
+
+// While a performance is recorded and its results are awaited, the previews (of
+// results about to be replaced) hold still, leaving the machine to the live view and
+// the query.
+export function pausePreviews(on) { paused = on; }
 
 // Plays `motion` ({fps, bones, frames, root?}) in a loop on `canvas` until stop().
 export function loopPreview(canvas, motion) {
