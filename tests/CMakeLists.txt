@@ -66,12 +66,12 @@ if(TARGET ps_server_tests)
     add_test(NAME web_e2e COMMAND "${NODE_PROGRAM}" "${PROJECT_SOURCE_DIR}/web/e2e/page_test.mjs"
              --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_make_take>"
              --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-e2e")
-    set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240)
+    set_tests_properties(web_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 COST 60)
     # The page with the emulated puppet attached (serve --device): web/e2e/device_test.mjs.
     add_test(NAME web_device_e2e COMMAND "${NODE_PROGRAM}" "${PROJECT_SOURCE_DIR}/web/e2e/device_test.mjs"
              --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_make_take>"
              --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-device-e2e")
-    set_tests_properties(web_device_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+    set_tests_properties(web_device_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 COST 15)
     # The page's results, previews and replay (results_test), its virtual puppet and
     # keyframes (puppet_test), and a keyboard-only run with export and errors
     # (workflow_test): web/e2e/*.mjs over web/e2e/harness.mjs.
@@ -79,7 +79,10 @@ if(TARGET ps_server_tests)
       add_test(NAME web_${page_test}_e2e COMMAND "${NODE_PROGRAM}" "${PROJECT_SOURCE_DIR}/web/e2e/${page_test}_test.mjs"
                --cli "$<TARGET_FILE:puppetsearch>" --make-take "$<TARGET_FILE:ps_make_take>"
                --data "${PUPPETSEARCH_DATA_DIR}" --out "${CMAKE_BINARY_DIR}/web-${page_test}-e2e")
-      set_tests_properties(web_${page_test}_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+      # COST (seconds, roughly): ctest starts the longest tests first, so that on a
+      # fresh clone (no timing history) they overlap the many short ones instead of
+      # running one after another at the end.
+      set_tests_properties(web_${page_test}_e2e PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 COST 90)
     endforeach()
   endif()
 endif()
@@ -92,5 +95,5 @@ find_program(BASH_PROGRAM bash)
 if(BASH_PROGRAM AND TARGET puppetsearch)
   add_test(NAME demo_steps COMMAND "${BASH_PROGRAM}" "${PROJECT_SOURCE_DIR}/scripts/demo-steps.sh" --quick
            "$<TARGET_FILE:puppetsearch>" "${PUPPETSEARCH_DATA_DIR}" "${CMAKE_BINARY_DIR}/demo-steps")
-  set_tests_properties(demo_steps PROPERTIES TIMEOUT 300)
+  set_tests_properties(demo_steps PROPERTIES TIMEOUT 300 COST 60)
 endif()
