@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "app/export.hpp"
@@ -31,12 +32,10 @@ Expected<Eigen::MatrixX4f> behavior_root_path(const LoadedIndex& loaded, const I
   extractor->run(*clip, 0, joints, path);
 
   // The lowest foot of the whole behaviour stands on the ground.
-  float ground = 0;
+  float ground = std::numeric_limits<float>::infinity();
   for (Eigen::Index f = 0; f < joints.rows(); ++f) {
     for (const FeatureJoint foot : {FeatureJoint::left_foot, FeatureJoint::right_foot}) {
-      const float y = path(f, 1) + joints(f, 3 * static_cast<int>(foot) + 1);
-      if (f == 0 && foot == FeatureJoint::left_foot) ground = y;
-      ground = std::min(ground, y);
+      ground = std::min(ground, path(f, 1) + joints(f, 3 * static_cast<int>(foot) + 1));
     }
   }
   // Relative to the first frame: start at the origin, facing +Z.

@@ -21,7 +21,9 @@ struct ResultFilter {
   double min_s = 0;
   double max_s = std::numeric_limits<double>::infinity();
   std::string source;  // a clip extension without the dot ("amc", "bvh"); empty: any
-  bool active() const { return !words.empty() || min_s > 0 || max_s < std::numeric_limits<double>::infinity() || !source.empty(); }
+  bool active() const {
+    return !words.empty() || min_s > 0 || max_s < std::numeric_limits<double>::infinity() || !source.empty();
+  }
   bool passes(const BehaviorEntry& behavior) const;
 };
 
