@@ -51,11 +51,15 @@ nlohmann::json describe(const std::string& path, const Clip& clip,
                         {"joints", std::move(joints)}};
   if (map) {
     nlohmann::json features = nlohmann::json::object();
+    nlohmann::json found_by = nlohmann::json::object();
     features["root"] = skeleton.joint_name(map->root);
+    found_by["root"] = map->root_found_by;
     for (int k = 0; k < kFeatureJointCount; ++k) {
       features[std::string(feature_joint_name(k))] = skeleton.joint_name(map->joints[k]);
+      found_by[std::string(feature_joint_name(k))] = map->found_by[k];
     }
     out["feature_joints"] = std::move(features);
+    out["feature_joints_found_by"] = std::move(found_by);
     out["head_is_neck"] = map->head_is_neck;
   } else {
     out["feature_joints"] = nullptr;
@@ -76,13 +80,14 @@ void print_human(const nlohmann::json& info) {
   if (info["feature_joints"].is_null()) {
     std::printf("  features  not mapped: %s\n", info["feature_error"].get<std::string>().c_str());
   } else {
-    std::printf("  features  ");
-    int column = 0;
-    for (const auto& [name, joint] : info["feature_joints"].items()) {
-      if (column++ > 0 && column % 5 == 1) std::printf("\n            ");
-      std::printf("%s=%s  ", name.c_str(), joint.get<std::string>().c_str());
+    std::printf("  features  how each of the 14 feature joints was found:\n");
+    const auto& found_by = info["feature_joints_found_by"];
+    for (int k = -1; k < kFeatureJointCount; ++k) {  // the root, then the paper's order
+      const std::string name = k < 0 ? "root" : std::string(feature_joint_name(k));
+      std::printf("    %-15s %-22s %s\n", name.c_str(),
+                  info["feature_joints"].value(name, std::string()).c_str(),
+                  found_by.value(name, std::string()).c_str());
     }
-    std::printf("\n");
   }
   std::printf("  joints   ");
   for (const auto& joint : info["joints"]) {
@@ -100,7 +105,7 @@ Run add_info_command(CLI::App& app) {
   auto* command = app.add_subcommand(
       "info", "Show a motion file's format, frames, frame rate, duration and skeleton, and "
               "which joints map to the 14 feature joints");
-  command->add_option("FILE", args->files, "motion files (.bvh, .amc)")->required();
+  command->add_option("FILE", args->files, "motion files (.bvh, .amc); exits 5 if a skeleton is not a humanoid")->required();
   command->add_flag("--json", args->json,
                     "print JSON: an object per file (an array of them when several files are "
                     "given) with path, format, skeleton, frames, fps, duration_s, joints, "
@@ -125,6 +130,12 @@ Run add_info_command(CLI::App& app) {
         all.push_back(std::move(info));
       } else {
         print_human(info);
+      }
+      if (!map) {  // not a humanoid: say so on stderr too, and exit 5 (unsupported)
+        Error error = map.error();
+        error.file = path.string();
+        const int code = report(error);
+        if (status == 0) status = code;
       }
     }
     if (args->json) {

@@ -6,10 +6,12 @@
 // torso, so it carries the torso's orientation). A skeleton without a head joint uses
 // its neck position for the head.
 //
-// Joints are found by name: built-in tables for CMU's ASF, CMU's BVH conversions
-// (cgspeed Daz-friendly and MotionBuilder-friendly), Mixamo ("mixamorig:LeftArm"),
-// 3ds Max Biped ("Bip01 L UpperArm"), Unreal ("upperarm_l") and SMPL-style names
-// ("L_Elbow"), compared case-insensitively after any "namespace:" prefix; a user
+// Joints are found automatically (see find_feature_joints.cpp): names read by
+// parse_joint_name (any of the usual rigs' conventions: CMU ASF and BVH, Mixamo,
+// Unreal, Unity, 3ds Max Biped, Blender Rigify, Character Creator, SMPL, ...), then
+// chosen along the limb chains (the upper arm is the upper-arm-named joint nearest
+// above the forearm, the hand the nearest below), and what names do not give is taken
+// from the topology (the neck is the chest's child that leads to neither arm). A user
 // mapping (JSON object, feature joint name -> skeleton joint name) takes precedence.
 #pragma once
 
@@ -51,10 +53,15 @@ struct FeatureJointMap {
   int root = 0;  // origin of the body-centred frame (the pelvis)
   std::array<int, kFeatureJointCount> joints{};
   bool head_is_neck = false;  // the skeleton has no head joint
+  // How each was found, for `info`: "name 'LeftForeArm' (left forearm)", "mapping
+  // file", "topology: ...".
+  std::string root_found_by;
+  std::array<std::string, kFeatureJointCount> found_by;
 };
 
-// Finds the joints; an error lists every feature joint that is missing and how to map
-// it. `mapping` may be null.
+// Finds the joints. A skeleton that is not a humanoid is an `unsupported` error (exit
+// 5) naming every feature joint not found, the nearest candidates by name, and how to
+// map them. `mapping` may be null.
 Expected<FeatureJointMap> map_feature_joints(const Skeleton& skeleton,
                                              const JointMapping* mapping = nullptr);
 

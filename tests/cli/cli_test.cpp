@@ -94,7 +94,7 @@ TEST_F(Cli, InfoJsonOnRealFiles) {
   const CliRun human = run("info " + cmu("bvh-daz/13/13_11.bvh"));
   EXPECT_EQ(human.status, 0);
   EXPECT_NE(human.out.find("416"), std::string::npos);
-  EXPECT_NE(human.out.find("left_hand=lHand"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("name 'lHand' (left hand)"), std::string::npos) << human.out;
 }
 
 TEST_F(Cli, RelativePathsResolveAgainstTheDataFolder) {

@@ -34,23 +34,27 @@ Skeleton humanoid(const std::vector<std::string>& names) {
 }
 
 TEST(FeatureJoints, MissingJointsAreListedWithHowToMapThem) {
-  const Skeleton skeleton = humanoid({"Hips", "Neck", "Head", "LeftArm", "LeftForeArm", "Wrist_Left",
+  // The left arm's names say nothing; the right knee's neither, but the topology
+  // finds it between the thigh and the foot.
+  const Skeleton skeleton = humanoid({"Hips", "Neck", "Head", "Seg_A", "Seg_B", "Wr_Lt",
                                       "LeftUpLeg", "LeftLeg", "LeftFoot", "RightArm", "RightForeArm",
-                                      "RightHand", "RightUpLeg", "Shin_R", "RightFoot"});
+                                      "RightHand", "RightUpLeg", "Sh_R", "RightFoot"});
   const auto map = map_feature_joints(skeleton);
   ASSERT_FALSE(map);
   EXPECT_EQ(map.error().kind, ErrorKind::unsupported);
   EXPECT_NE(map.error().message.find("left_hand"), std::string::npos) << map.error().message;
-  EXPECT_NE(map.error().message.find("right_knee"), std::string::npos);
-  EXPECT_EQ(map.error().message.find("left_elbow"), std::string::npos);
+  EXPECT_NE(map.error().message.find("left_elbow"), std::string::npos);
+  EXPECT_EQ(map.error().message.find("right_knee"), std::string::npos);
   EXPECT_NE(map.error().message.find("--map"), std::string::npos);
-  EXPECT_NE(map.error().message.find("Wrist_Left"), std::string::npos);  // lists its joints
+  // Names the nearest candidates.
+  EXPECT_NE(map.error().message.find("left_hand (nearest: 'Wr_Lt'"), std::string::npos)
+      << map.error().message;
 
-  JointMapping mapping{{"left_hand", "Wrist_Left"}, {"right_knee", "Shin_R"}};
+  JointMapping mapping{{"left_shoulder", "Seg_A"}, {"left_elbow", "Seg_B"}, {"left_hand", "Wr_Lt"}};
   const auto mapped = map_feature_joints(skeleton, &mapping);
   ASSERT_TRUE(mapped) << mapped.error().message;
   EXPECT_EQ(skeleton.joint_name(mapped->joints[static_cast<int>(FeatureJoint::left_hand)]),
-            "Wrist_Left");
+            "Wr_Lt");
   JointMapping wrong{{"left_hand", "NoSuchJoint"}};
   const auto bad = map_feature_joints(skeleton, &wrong);
   ASSERT_FALSE(bad);
