@@ -67,9 +67,12 @@ Run add_bench_command(CLI::App& app) {
                       "comma-separated metrics to time, e.g. msm,dspm-pca (default: every one the index can answer)")
       ->delimiter(',');
   command->add_flag("--no-baseline", args->no_baseline, "skip the plain Eigen implementation");
+  command->add_flag("--load", args->settings.loaded,
+                    "also time every thread count beside a busy process pinned to each other core "
+                    "(started and stopped by bench, at most 2 minutes each): rows marked 'N busy'");
   command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
   command->add_flag("--json", args->json,
-                    "print a JSON array of {method, jvh, exact, threads, behaviors, median_ms, rank_median_ms, rank_speedup, baseline_median_ms}");
+                    "print a JSON array of {method, jvh, exact, threads, behaviors, busy_processes, median_ms, rank_median_ms, rank_speedup, baseline_median_ms}");
   add_input_options(*command, args->input);
 
   return [args] {

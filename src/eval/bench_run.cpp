@@ -1,5 +1,7 @@
 #include "eval/bench_run.hpp"
 
+#include "eval/busy_load.hpp"
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -233,41 +235,55 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     // Every thread count on the same query back to back, in an order that rotates, so
     // that the machine's slower moments fall on them alike; the speed-up is the median of
     // the paired ratios. A ceiling pair follows each query's (see arithmetic_ms).
-    const std::size_t counts = settings.threads.size();
-    std::vector<std::vector<double>> times(counts), rank_times(counts);
-    for (int q = 0; q < settings.queries; ++q) {
-      for (std::size_t i = 0; i < counts; ++i) {
-        const std::size_t c = (i + static_cast<std::size_t>(q)) % counts;
-        RankOptions options;
-        options.jvh = config.jvh;
-        options.threads = settings.threads[c];
-        options.top_n = 10;
-        auto ranker = [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); };
-        // The next take untimed first, so that the query finds the caches as a run of
-        // queries on this thread count leaves them, not as the other count's did (nor
-        // holding its own candidates: a warm-up on the same query gave two-thread DSPM
-        // 1.84x in BM_RankTwoThreads, against 1.57 to 1.62x with the next one).
-        if (auto warm = timed_query(q + 1, ranker, options.threads); !warm) return warm.take_error();
-        auto ms = timed_query(q, ranker, options.threads);
-        if (!ms) return ms.take_error();
-        times[c].push_back(ms->total_ms);
-        rank_times[c].push_back(ms->rank_ms);
+    auto time_rows = [&](int busy_processes) -> Status {
+      const std::size_t counts = settings.threads.size();
+      std::vector<std::vector<double>> times(counts), rank_times(counts);
+      for (int q = 0; q < settings.queries; ++q) {
+        for (std::size_t i = 0; i < counts; ++i) {
+          const std::size_t c = (i + static_cast<std::size_t>(q)) % counts;
+          RankOptions options;
+          options.jvh = config.jvh;
+          options.threads = settings.threads[c];
+          options.top_n = 10;
+          auto ranker = [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); };
+          // The next take untimed first, so that the query finds the caches as a run of
+          // queries on this thread count leaves them, not as the other count's did (nor
+          // holding its own candidates: a warm-up on the same query gave two-thread DSPM
+          // 1.84x in BM_RankTwoThreads, against 1.57 to 1.62x with the next one).
+          if (auto warm = timed_query(q + 1, ranker, options.threads); !warm) return warm.take_error();
+          auto ms = timed_query(q, ranker, options.threads);
+          if (!ms) return ms.take_error();
+          times[c].push_back(ms->total_ms);
+          rank_times[c].push_back(ms->rank_ms);
+        }
+        if (most_threads > 1 && busy_processes == 0) {
+          WorkerPool::shared().expect(most_threads);
+          const double one = arithmetic_ms(1), many = arithmetic_ms(most_threads);
+          ceiling.push_back(one / many);
+        }
       }
-      if (most_threads > 1) {
-        WorkerPool::shared().expect(most_threads);
-        const double one = arithmetic_ms(1), many = arithmetic_ms(most_threads);
-        ceiling.push_back(one / many);
+      for (std::size_t c = 0; c < counts; ++c) {
+        std::optional<double> speedup;
+        if (c > 0) {
+          std::vector<double> ratios;
+          for (std::size_t q = 0; q < rank_times[c].size(); ++q) ratios.push_back(rank_times[0][q] / rank_times[c][q]);
+          speedup = median(ratios);
+        }
+        report.rows.push_back({config.method, config.jvh, config.exact, settings.threads[c], set->size(),
+                               busy_processes, median(times[c]), median(rank_times[c]), baseline, speedup});
       }
-    }
-    for (std::size_t c = 0; c < counts; ++c) {
-      std::optional<double> speedup;
-      if (c > 0) {
-        std::vector<double> ratios;
-        for (std::size_t q = 0; q < rank_times[c].size(); ++q) ratios.push_back(rank_times[0][q] / rank_times[c][q]);
-        speedup = median(ratios);
+      return ok();
+    };
+    if (auto status = time_rows(0); !status) return status.take_error();
+    if (settings.loaded) {
+      // Bounded in time whatever happens: the rows of one method take well under this.
+      auto load = BusyLoad::start(120.0);
+      if (!load) return load.take_error();
+      if (load->processes() > 0) {
+        auto status = time_rows(load->processes());
+        load->stop();
+        if (!status) return status.take_error();
       }
-      report.rows.push_back({config.method, config.jvh, config.exact, settings.threads[c], set->size(),
-                             median(times[c]), median(rank_times[c]), baseline, speedup});
     }
     if (progress) progress(++done, total);
   }
@@ -301,11 +317,12 @@ std::string bench_table(const BenchReport& report) {
         "at the time.\n\n",
         *report.ceiling_speedup, report.most_threads, report.ceiling_pairs);
   }
-  out += "| method | threads | median ms | of which ranking ms | ranking vs 1st thread count | reference ms | speed-up | paper |\n"
-         "|---|---:|---:|---:|---:|---:|---:|---|\n";
+  out += "| method | threads | machine | median ms | of which ranking ms | ranking vs 1st thread count | reference ms | speed-up | paper |\n"
+         "|---|---:|---|---:|---:|---:|---:|---:|---|\n";
   for (const auto& row : report.rows) {
     const std::string name = row.method + (row.exact ? " exact" : "") + (row.jvh ? " + Jvh" : "");
-    out += fmt::format("| {} | {} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", name, row.threads, row.median_ms,
+    const std::string machine = row.busy_processes == 0 ? "as it was" : fmt::format("{} busy", row.busy_processes);
+    out += fmt::format("| {} | {} | {} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", name, row.threads, machine, row.median_ms,
                        row.rank_median_ms, row.rank_speedup ? fmt::format("{:.2f}x", *row.rank_speedup) : "-",
                        row.baseline_median_ms ? fmt::format("{:.3f}", *row.baseline_median_ms) : "-",
                        row.baseline_median_ms ? fmt::format("{:.1f}x", *row.baseline_median_ms / row.median_ms) : "-",
@@ -322,6 +339,7 @@ std::string bench_json(const BenchReport& report) {
                     {"exact", row.exact},
                     {"threads", row.threads},
                     {"behaviors", row.behaviors},
+                    {"busy_processes", row.busy_processes},
                     {"median_ms", row.median_ms},
                     {"rank_median_ms", row.rank_median_ms},
                     {"rank_speedup", row.rank_speedup ? nlohmann::json(*row.rank_speedup) : nlohmann::json(nullptr)},

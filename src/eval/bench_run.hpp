@@ -25,6 +25,9 @@ struct BenchSettings {
   double baseline_budget_s = 3;  // per row: stop the reference after this long (at least 1 query)
   std::uint64_t seed = 1;
   std::vector<std::string> methods;  // metric names to time; empty: every one the index can answer
+  // Also time every thread count again beside busy processes on the other cores
+  // (BusyLoad), as the user's machine is when a build or a browser runs.
+  bool loaded = false;
   RetrievalSettings retrieval;
 };
 
@@ -34,6 +37,7 @@ struct BenchRow {
   bool exact = false;  // DSPM over every frame
   int threads = 1;
   int behaviors = 0;
+  int busy_processes = 0;     // spinning beside the queries (0: the machine as it was)
   double median_ms = 0;       // the whole path, take file to top 10
   double rank_median_ms = 0;  // of it, the ranking alone: from the query's model to the top 10
   std::optional<double> baseline_median_ms;  // single-threaded reference, whole path

@@ -13,16 +13,29 @@
 namespace ps {
 namespace {
 
+// A call that waits (at most 10 s) until `threads` calls have started: run() drops a
+// worker's call that has not started when the caller's own returns, so tests that
+// count the threads keep the caller's call from returning first.
+void rendezvous(std::atomic<int>& arrived, int threads) {
+  ++arrived;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (arrived.load() < threads && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+}
+
 TEST(WorkerPool, RunsTheWorkOncePerThreadOnDistinctThreads) {
   WorkerPool pool;
   for (int threads : {1, 2, 3, 2, 4}) {
     std::mutex lock;
     std::set<std::thread::id> ids;
     int calls = 0;
+    std::atomic<int> arrived{0};
     pool.run(threads, [&] {
-      const std::lock_guard<std::mutex> guard(lock);
-      ids.insert(std::this_thread::get_id());
-      ++calls;
+      {
+        const std::lock_guard<std::mutex> guard(lock);
+        ids.insert(std::this_thread::get_id());
+        ++calls;
+      }
+      rendezvous(arrived, threads);
     });
     EXPECT_EQ(calls, threads);
     EXPECT_EQ(static_cast<int>(ids.size()), threads);
@@ -45,16 +58,20 @@ TEST(WorkerPool, SharesWorkThroughACounterAndWaitsForAll) {
 // expect() starts the workers a run will need and wakes sleeping ones; runs after it,
 // soon or once the workers have gone back to sleep, still use every thread once.
 TEST(WorkerPool, RunsAfterAnExpectedRunUseEveryThread) {
-  WorkerPool pool;
+  WorkerPool pool(false);  // the threads asked for, whatever else runs
   pool.expect(3, 1000);
   for (const int pause_us : {0, 5000, 0}) {
     std::this_thread::sleep_for(std::chrono::microseconds(pause_us));  // 5 ms: past the spin, asleep
     pool.expect(3, 1000);
     std::mutex lock;
     std::set<std::thread::id> ids;
+    std::atomic<int> arrived{0};
     pool.run(3, [&] {
-      const std::lock_guard<std::mutex> guard(lock);
-      ids.insert(std::this_thread::get_id());
+      {
+        const std::lock_guard<std::mutex> guard(lock);
+        ids.insert(std::this_thread::get_id());
+      }
+      rendezvous(arrived, 3);
     });
     EXPECT_EQ(ids.size(), 3u) << "after a pause of " << pause_us << " us";
   }
@@ -68,12 +85,65 @@ TEST(WorkerPool, TwoCallersAtOnceBothFinish) {
   WorkerPool pool;
   std::atomic<int> calls{0};
   auto caller = [&] {
-    for (int round = 0; round < 20; ++round) pool.run(2, [&] { ++calls; });
+    for (int round = 0; round < 20; ++round) {
+      std::atomic<int> arrived{0};
+      pool.run(2, [&] {
+        ++calls;
+        rendezvous(arrived, 2);
+      });
+    }
   };
   std::thread other(caller);
   caller();
   other.join();
   EXPECT_EQ(calls.load(), 2 * 20 * 2);
+}
+
+// A worker that has not started when the caller's call returns is not waited for: a
+// caller whose call takes every part returns even though its workers never get to
+// run theirs, and every part is still done once; the next run uses the workers again.
+TEST(WorkerPool, ACallerThatTookEveryPartDoesNotWaitForWorkersThatHaveNotStarted) {
+  WorkerPool pool;
+  pool.run(2, [] {});  // the worker exists, then sleeps
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  int dropped = 0;
+  for (int round = 0; round < 200; ++round) {
+    std::atomic<int> next{0}, calls{0};
+    std::atomic<long> sum{0};
+    pool.run(2, [&] {
+      ++calls;
+      for (int i = next++; i < 100; i = next++) sum += i;
+    });
+    ASSERT_EQ(sum.load(), 99L * 100 / 2);
+    ASSERT_GE(calls.load(), 1);
+    ASSERT_LE(calls.load(), 2);
+    dropped += calls.load() == 1 ? 1 : 0;
+  }
+  // A sleeping worker takes tens of microseconds to wake, the caller's 100 additions
+  // far less: some of its calls were dropped rather than waited for.
+  EXPECT_GT(dropped, 0);
+  std::atomic<int> arrived{0};
+  pool.run(2, [&] { rendezvous(arrived, 2); });
+  EXPECT_EQ(arrived.load(), 2);
+}
+
+// expect() sizes the team from the cores free: never more threads than asked for or
+// than this process may use, never fewer than one, and the runs that follow keep to it.
+TEST(WorkerPool, ExpectSizesTheTeamFromTheFreeCores) {
+  WorkerPool pool;
+  for (const int asked : {1, 2, 3, 16}) {
+    const int free = pool.free_cores(asked);
+    EXPECT_GE(free, 1);
+    EXPECT_LE(free, std::min(asked, WorkerPool::default_threads()));
+  }
+  pool.expect(16, 1000);
+  std::atomic<int> calls{0};
+  pool.run(16, [&] {
+    ++calls;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));  // time for every worker to join
+  });
+  EXPECT_GE(calls.load(), 1);
+  EXPECT_LE(calls.load(), WorkerPool::default_threads());
 }
 
 // The caller is place 0 and the pool's workers keep their places from run to run, so
@@ -84,7 +154,9 @@ TEST(WorkerPool, EachThreadKeepsItsSlotFromRunToRun) {
   for (int round = 0; round < 20; ++round) {
     std::mutex lock;
     std::set<int> slots;
+    std::atomic<int> arrived{0};
     pool.run(3, [&] {
+      rendezvous(arrived, 3);
       const int slot = WorkerPool::slot();
       const std::lock_guard<std::mutex> guard(lock);
       slots.insert(slot);
