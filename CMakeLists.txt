@@ -41,6 +41,13 @@ find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# FBX, glTF 2.0 and Collada (src/io/assimp_*.cpp). Not optional: scripts/setup.sh
+# installs Debian's libassimp-dev.
+find_package(assimp QUIET)
+if(NOT TARGET assimp::assimp)
+  message(FATAL_ERROR "assimp (libassimp-dev) not found: it reads and writes FBX, glTF and "
+                      "Collada; run scripts/setup.sh or install libassimp-dev")
+endif()
 
 add_subdirectory(src/core)
 add_subdirectory(src/math)

@@ -7,6 +7,7 @@ packages=(
   g++ cmake ninja-build ccache pkg-config
   gcc-avr avr-libc simavr libsimavr-dev libelf-dev
   libeigen3-dev libcli11-dev libfmt-dev nlohmann-json3-dev libsqlite3-dev
+  libassimp-dev assimp-utils
   libgtest-dev libgmock-dev libbenchmark-dev
   liblbfgspp-dev
   clang libclang-rt-14-dev

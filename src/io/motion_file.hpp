@@ -9,7 +9,8 @@
 
 namespace ps {
 
-// .bvh or .amc (case-insensitive); anything else is an unsupported-format error.
+// .bvh, .amc, .fbx, .gltf, .glb or .dae (case-insensitive; "FILE#N" is animation N
+// of an FBX, glTF or Collada file); anything else is an unsupported-format error.
 Expected<Clip> read_motion(const std::filesystem::path& path, const ReadOptions& options = {});
 
 }  // namespace ps

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 
 namespace ps {
 
@@ -13,6 +14,10 @@ struct ReadOptions {
   // Metres per BVH length unit. Unset: guessed from the rest pose's height, which
   // tells centimetres, metres, inches and millimetres apart (see guess_bvh_unit_m).
   std::optional<double> bvh_unit_m;
+  // Which animation of an FBX, glTF or Collada file: its name, or its 0-based number.
+  // Unset: the path's "#N" suffix if it has one (import stores clips of files with
+  // several animations as FILE#N), else the first animation.
+  std::optional<std::string> animation;
 };
 
 }  // namespace ps

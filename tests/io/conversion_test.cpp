@@ -15,7 +15,7 @@ TEST(Conversion, AsfAmcToBvhKeepsJointPositions) {
     const auto amc = read_asf_amc(test::cmu(file));
     ASSERT_TRUE(amc) << amc.error().describe();
     const std::string text = format_bvh(*amc);
-    const auto bvh = parse_bvh(text, std::string(file) + ".bvh", ReadOptions{{}, 0.01});
+    const auto bvh = parse_bvh(text, std::string(file) + ".bvh", ReadOptions{{}, 0.01, {}});
     ASSERT_TRUE(bvh) << bvh.error().describe();
     ASSERT_EQ(bvh->frames, amc->frames);
     EXPECT_NEAR(bvh->fps, amc->fps, 1e-3);
