@@ -7,19 +7,22 @@
 
 #include <fmt/format.h>
 
+#include "io/assimp_reader.hpp"
 #include "io/bvh.hpp"
 #include "io/motion_file.hpp"
 
 namespace ps {
 
-std::string export_file_name(const BehaviorEntry& behavior) {
-  return fmt::format("{}_{}-{}.bvh", std::filesystem::path(behavior.clip).stem().string(),
-                     behavior.start_frame, behavior.end_frame);
+std::string export_file_name(const BehaviorEntry& behavior, MotionFormat format) {
+  const AnimationAddress address = split_animation_address(behavior.clip);
+  std::string stem = address.file.stem().string();
+  if (address.animation) stem += fmt::format("-anim{}", *address.animation);
+  return fmt::format("{}_{}-{}{}", stem, behavior.start_frame, behavior.end_frame, format_extension(format));
 }
 
 Expected<std::vector<ExportedBehavior>> export_behaviors(const Index& index,
                                                          const std::vector<std::int64_t>& ids,
-                                                         const ReadOptions& read) {
+                                                         const ReadOptions& read, MotionFormat format) {
   auto all = index.behaviors();
   if (!all) return all.take_error();
   std::unordered_map<std::int64_t, const BehaviorEntry*> by_id;
@@ -37,7 +40,7 @@ Expected<std::vector<ExportedBehavior>> export_behaviors(const Index& index,
                         "no behaviour with id {} in {} (`puppetsearch behaviors --db FILE` lists them)", id,
                         index.path().string());
     }
-    const std::string name = export_file_name(*it->second);
+    const std::string name = export_file_name(*it->second, format);
     if (const auto [at, added] = names.emplace(name, id); !added) {
       return make_error(ErrorKind::usage,
                         "behaviours {} and {} would both be written as {} (clips of the same name in "
@@ -66,14 +69,14 @@ Expected<std::vector<ExportedBehavior>> export_behaviors(const Index& index,
     }
     auto cut = slice(clip, b->start_frame, b->end_frame);
     if (!cut) return with_context(cut.take_error(), fmt::format("behaviour {}", b->id), b->clip);
-    out.push_back(ExportedBehavior{*b, export_file_name(*b), std::move(*cut)});
+    out.push_back(ExportedBehavior{*b, export_file_name(*b, format), std::move(*cut)});
   }
   return out;
 }
 
 Expected<std::vector<std::filesystem::path>> write_exported(const std::vector<ExportedBehavior>& exported,
                                                             const std::filesystem::path& dir,
-                                                            bool overwrite) {
+                                                            bool overwrite, MotionFormat format) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
@@ -81,10 +84,11 @@ Expected<std::vector<std::filesystem::path>> write_exported(const std::vector<Ex
   }
   if (!overwrite) {
     for (const auto& e : exported) {
-      const fs::path path = dir / e.file_name;
-      if (fs::exists(path, ec)) {
-        return file_error(ErrorKind::usage, path.string(),
-                          "exists already (nothing was written; --force overwrites)");
+      for (const fs::path& path : written_files(dir / e.file_name, format)) {
+        if (fs::exists(path, ec)) {
+          return file_error(ErrorKind::usage, path.string(),
+                            "exists already (nothing was written; --force overwrites)");
+        }
       }
     }
   }
@@ -93,7 +97,7 @@ Expected<std::vector<std::filesystem::path>> write_exported(const std::vector<Ex
   std::vector<fs::path> written;
   for (const auto& e : exported) {
     const fs::path path = dir / e.file_name;
-    if (auto status = write_bvh(e.clip, path); !status) return status.take_error();
+    if (auto status = write_motion(e.clip, path, format); !status) return status.take_error();
     written.push_back(path);
   }
   return written;

@@ -1,5 +1,5 @@
 // The export use case: behaviours of the index, by id, out of their source clips as
-// BVH files named after clip and span ("14_06_490-1070.bvh": the clip file's stem,
+// BVH (or FBX, glTF) files named after clip and span ("14_06_490-1070.bvh": the clip file's stem,
 // the first source frame and the end frame, exclusive). `puppetsearch export` uses
 // it; the web server's BVH download can too.
 #pragma once
@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "index/index.hpp"
+#include "io/motion_writer.hpp"
 #include "io/read_options.hpp"
 #include "skeleton/clip.hpp"
 
@@ -22,8 +23,9 @@ struct ExportedBehavior {
   Clip clip;              // its frames of the source clip, at the source's rate
 };
 
-// "<clip stem>_<start>-<end>.bvh", frames in source frames, end exclusive.
-std::string export_file_name(const BehaviorEntry& behavior);
+// "<clip stem>_<start>-<end>.bvh" (or .fbx, .gltf, .glb), frames in source frames, end
+// exclusive. Animation N of a file with several (clip path "FILE#N") is "<stem>-animN".
+std::string export_file_name(const BehaviorEntry& behavior, MotionFormat format = MotionFormat::bvh);
 
 // Each behaviour of `ids` (in that order, repeats dropped) cut from its source clip,
 // each source read once. Fails before reading any file on an id the index does not
@@ -31,13 +33,16 @@ std::string export_file_name(const BehaviorEntry& behavior);
 // name; a source file that is missing or unreadable is an error naming its path.
 Expected<std::vector<ExportedBehavior>> export_behaviors(const Index& index,
                                                          const std::vector<std::int64_t>& ids,
-                                                         const ReadOptions& read = {});
+                                                         const ReadOptions& read = {},
+                                                         MotionFormat format = MotionFormat::bvh);
 
-// Writes each as `dir`/file_name (BVH, each file atomically), creating `dir` if
-// missing. Unless `overwrite`, an existing file is refused (a usage error naming it)
-// before anything is written. Returns the paths written, in order.
+// Writes each as `dir`/file_name in `format` (io/motion_writer.hpp; each file
+// atomically), creating `dir` if missing. Unless `overwrite`, an existing file (a
+// .gltf's .bin too) is refused (a usage error naming it) before anything is written.
+// Returns the paths written, in order.
 Expected<std::vector<std::filesystem::path>> write_exported(const std::vector<ExportedBehavior>& exported,
                                                             const std::filesystem::path& dir,
-                                                            bool overwrite);
+                                                            bool overwrite,
+                                                            MotionFormat format = MotionFormat::bvh);
 
 }  // namespace ps

@@ -21,6 +21,7 @@
 #include "features/resample.hpp"
 #include "features/velocity_histogram.hpp"
 #include "io/asf_amc.hpp"
+#include "io/assimp_reader.hpp"
 #include "io/motion_file.hpp"
 
 namespace ps {
@@ -36,7 +37,7 @@ std::string lower_extension(const std::filesystem::path& path) {
 
 bool is_motion_file(const std::filesystem::path& path) {
   const auto ext = lower_extension(path);
-  return ext == ".bvh" || ext == ".amc";
+  return ext == ".bvh" || ext == ".amc" || is_assimp_extension(ext);
 }
 
 // "14_06" -> "14"; names without a subject prefix use the skeleton's name.
@@ -73,7 +74,8 @@ Expected<std::vector<std::filesystem::path>> find_motion_files(
       }
     } else if (std::filesystem::is_regular_file(input, ec)) {
       if (!is_motion_file(input)) {
-        return file_error(ErrorKind::usage, input.string(), "not a .bvh or .amc file");
+        return file_error(ErrorKind::usage, input.string(),
+                          "not a motion file (.bvh, .amc, .fbx, .gltf, .glb or .dae)");
       }
       found.insert(std::filesystem::absolute(input).lexically_normal());
     } else {
@@ -126,7 +128,7 @@ Expected<std::map<std::string, std::string>> parse_descriptions(std::string_view
 
 Expected<std::string> motion_file_hash(const std::filesystem::path& file, const ReadOptions& read,
                                        const JointMapping* mapping) {
-  auto bytes = read_file(file);
+  auto bytes = read_file(split_animation_address(file).file);  // "FILE#N": FILE's bytes
   if (!bytes) return bytes.take_error();
   std::uint64_t hash = fnv1a(*bytes);
   if (lower_extension(file) == ".amc") {
@@ -141,13 +143,13 @@ Expected<std::string> motion_file_hash(const std::filesystem::path& file, const 
   return hex64(hash);
 }
 
-Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
-                                       const ImportSettings& settings, double feature_fps,
-                                       const std::map<std::string, std::string>& descriptions) {
-  auto hash = motion_file_hash(file, settings.read, settings.mapping);
-  if (!hash) return hash.take_error();
-  auto clip = read_motion(file, settings.read);
-  if (!clip) return clip.take_error();
+namespace {
+
+// The index's record of one clip read from `file` (stored under `path`).
+Expected<ClipRecord> clip_record(const Clip& source, const std::filesystem::path& file, const std::string& path,
+                                 const std::string& hash, const ImportSettings& settings,
+                                 double feature_fps, const std::map<std::string, std::string>& descriptions) {
+  const Clip* clip = &source;
   auto extractor = FeatureExtractor::create(clip->skeleton, settings.mapping);
   if (!extractor) return with_context(extractor.take_error(), "", file.string());
   auto segments = segment_clip(*clip, settings.segmentation, settings.mapping);
@@ -157,9 +159,9 @@ Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
   const FeatureMatrix features = extractor->run(*resampled);
 
   ClipRecord record;
-  const std::string stem = file.stem().string();
-  record.clip.path = file.string();
-  record.clip.content_hash = *hash;
+  const std::string stem = split_animation_address(file).file.stem().string();
+  record.clip.path = path;
+  record.clip.content_hash = hash;
   record.clip.format = clip->format;
   record.clip.fps = clip->fps;
   record.clip.frames = clip->frames;
@@ -187,6 +189,36 @@ Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
     record.behaviors.push_back(std::move(behavior));
   }
   return record;
+}
+
+}  // namespace
+
+Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
+                                       const ImportSettings& settings, double feature_fps,
+                                       const std::map<std::string, std::string>& descriptions) {
+  auto hash = motion_file_hash(file, settings.read, settings.mapping);
+  if (!hash) return hash.take_error();
+  auto clip = read_motion(file, settings.read);
+  if (!clip) return clip.take_error();
+  return clip_record(*clip, file, file.string(), *hash, settings, feature_fps, descriptions);
+}
+
+Expected<std::vector<ClipRecord>> build_clip_records(const std::filesystem::path& file,
+                                                     const ImportSettings& settings, double feature_fps,
+                                                     const std::map<std::string, std::string>& descriptions) {
+  auto hash = motion_file_hash(file, settings.read, settings.mapping);
+  if (!hash) return hash.take_error();
+  auto clips = read_motion_clips(file, settings.read);
+  if (!clips) return clips.take_error();
+  std::vector<ClipRecord> records;
+  for (const Clip& clip : *clips) {
+    // One clip: stored under the file's path; several: under "FILE#N".
+    const std::string path = clips->size() == 1 ? file.string() : clip.source;
+    auto record = clip_record(clip, file, path, *hash, settings, feature_fps, descriptions);
+    if (!record) return record.take_error();
+    records.push_back(std::move(*record));
+  }
+  return records;
 }
 
 }  // namespace ps

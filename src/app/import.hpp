@@ -64,7 +64,8 @@ struct ImportReport {
   std::vector<Error> errors;
 };
 
-// Motion files under the inputs: .bvh and .amc (any case), sorted, duplicates removed.
+// Motion files under the inputs: .bvh, .amc, .fbx, .gltf, .glb and .dae (any case),
+// sorted, duplicates removed.
 // A path that does not exist is an error.
 Expected<std::vector<std::filesystem::path>> find_motion_files(
     const std::vector<std::filesystem::path>& inputs);
@@ -81,6 +82,12 @@ Expected<std::map<std::string, std::string>> parse_descriptions(std::string_view
 Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
                                        const ImportSettings& settings, double feature_fps,
                                        const std::map<std::string, std::string>& descriptions);
+
+// The same for every clip of the file (read_motion_clips): an FBX, glTF or Collada file
+// with several animations gives one record per animation, stored as "FILE#N".
+Expected<std::vector<ClipRecord>> build_clip_records(const std::filesystem::path& file,
+                                                     const ImportSettings& settings, double feature_fps,
+                                                     const std::map<std::string, std::string>& descriptions);
 
 // Content hash of a motion file (and, for AMC, its skeleton file, and the joint
 // mapping when one is given).

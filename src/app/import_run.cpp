@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 #include <unordered_map>
 #include <variant>
@@ -13,13 +14,15 @@
 
 #include "app/import.hpp"
 #include "index/index_lock.hpp"
+#include "io/assimp_reader.hpp"
 
 namespace ps {
 
 namespace {
 
 struct Skipped {};
-using Outcome = std::variant<std::monostate, Skipped, ClipRecord, Error>;
+// A file's records: one per clip (several for a file with several animations).
+using Outcome = std::variant<std::monostate, Skipped, std::vector<ClipRecord>, Error>;
 
 // Slots filled by workers in any order and drained by the writer in file order.
 class OrderedResults {
@@ -92,11 +95,22 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
   const double feature_fps = index.feature_fps();
 
   std::unordered_map<std::string, std::string> known;
+  // Stored "FILE#N" clips by FILE: a file's animations are checked and replaced together.
+  std::unordered_map<std::string, std::vector<std::string>> addressed;
   if (!settings.rebuild) {
     auto clips = index.clips();
     if (!clips) return clips.take_error();
-    for (auto& clip : *clips) known.emplace(std::move(clip.path), std::move(clip.content_hash));
+    for (auto& clip : *clips) {
+      const AnimationAddress address = split_animation_address(clip.path);
+      if (address.animation) addressed[address.file.string()].push_back(clip.path);
+      known.emplace(std::move(clip.path), std::move(clip.content_hash));
+    }
   }
+  const auto stored_hash = [&](const std::string& file) -> const std::string* {
+    if (const auto it = known.find(file); it != known.end()) return &it->second;
+    if (const auto it = addressed.find(file); it != addressed.end()) return &known.at(it->second.front());
+    return nullptr;
+  };
 
   const std::size_t count = files->size();
   OrderedResults results(count);
@@ -105,15 +119,15 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
   auto worker = [&] {
     for (std::size_t i; !stop && (i = next.fetch_add(1)) < count;) {
       const auto& file = (*files)[i];
-      if (const auto it = known.find(file.string()); it != known.end()) {
+      if (const std::string* stored = stored_hash(file.string())) {
         auto hash = motion_file_hash(file, settings.read, settings.mapping);
-        if (hash && *hash == it->second) {
+        if (hash && *hash == *stored) {
           results.put(i, Skipped{});
           continue;
         }
       }
-      auto record = build_clip_record(file, settings, feature_fps, descriptions);
-      results.put(i, record ? Outcome(std::move(*record)) : Outcome(record.take_error()));
+      auto records = build_clip_records(file, settings, feature_fps, descriptions);
+      results.put(i, records ? Outcome(std::move(*records)) : Outcome(records.take_error()));
     }
   };
   const int jobs = settings.jobs > 0 ? settings.jobs
@@ -140,20 +154,43 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
       step.outcome = ImportProgress::Outcome::failed;
       step.message = error->describe();
       report.errors.push_back(*error);
-    } else if (auto* record = std::get_if<ClipRecord>(&outcome)) {
-      const auto written = index.put_clip(*record);
-      if (!written) {
-        // The index itself failed (full disk, read-only folder): stop, keep what is
-        // committed.
-        fatal = written.error();
-        break;
+    } else if (auto* records = std::get_if<std::vector<ClipRecord>>(&outcome)) {
+      std::set<std::string> paths;
+      int behaviors = 0;
+      int frames = 0;
+      for (const ClipRecord& record : *records) {
+        const auto written = index.put_clip(record);
+        if (!written) {
+          // The index itself failed (full disk, read-only folder): stop, keep what is
+          // committed.
+          fatal = written.error();
+          break;
+        }
+        paths.insert(record.clip.path);
+        behaviors += static_cast<int>(record.behaviors.size());
+        frames += record.clip.frames;
       }
+      if (fatal) break;
+      // The file's clips stored before under other paths (it had other animations).
+      std::vector<std::string> stale;
+      if (const auto it = addressed.find(step.current); it != addressed.end()) stale = it->second;
+      if (known.count(step.current) != 0) stale.push_back(step.current);
+      for (const std::string& path : stale) {
+        if (paths.count(path) != 0) continue;
+        if (auto removed = index.remove_clip(path); !removed) {
+          fatal = removed.error();
+          break;
+        }
+      }
+      if (fatal) break;
       ++report.imported;
-      report.behaviors += static_cast<int>(record->behaviors.size());
-      report.frames += record->clip.frames;
+      report.behaviors += behaviors;
+      report.frames += frames;
       step.outcome = ImportProgress::Outcome::imported;
-      step.message = fmt::format("{} frames, {} behaviours", record->clip.frames,
-                                 record->behaviors.size());
+      step.message = records->size() == 1
+                         ? fmt::format("{} frames, {} behaviours", frames, behaviors)
+                         : fmt::format("{} animations, {} frames, {} behaviours", records->size(), frames,
+                                       behaviors);
     }
     step.files_done = static_cast<int>(i + 1);
     step.files_total = static_cast<int>(count);

@@ -21,6 +21,7 @@ struct InputOptions {
   std::string asf;        // --asf FILE
   double bvh_unit_m = 0;  // --bvh-unit, 0 = guess
   std::string map;        // --map FILE
+  std::string animation;  // --animation NAME|N (FBX, glTF, Collada)
   ReadOptions read_options() const;
   // The --map file read into `storage`: a pointer to it, or null without --map.
   Expected<const JointMapping*> load_mapping(JointMapping& storage) const;

@@ -1,4 +1,4 @@
-// `puppetsearch convert IN OUT.bvh`: any clip, or a frame range of it, out as BVH,
+// `puppetsearch convert IN OUT`: any clip, or a frame range of it, out as BVH, FBX or glTF,
 // optionally resampled.
 #include <charconv>
 #include <cstdio>
@@ -6,7 +6,9 @@
 
 #include "cli/commands.hpp"
 #include "features/resample.hpp"
+#include "io/assimp_reader.hpp"
 #include "io/bvh.hpp"
+#include "io/motion_writer.hpp"
 #include "io/motion_file.hpp"
 
 namespace ps::cli {
@@ -25,21 +27,31 @@ struct ConvertArgs {
 
 Run add_convert_command(CLI::App& app) {
   auto args = std::make_shared<ConvertArgs>();
-  auto* command = app.add_subcommand("convert", "Write a clip, or a frame range of it, as BVH");
-  command->add_option("IN", args->input, "motion file (.bvh, .amc)")->required();
-  command->add_option("OUT", args->output, "output .bvh file (written atomically)")->required();
+  auto* command = app.add_subcommand("convert", "Write a clip, or a frame range of it, as BVH, FBX or glTF");
+  command->add_option("IN", args->input,
+                      "motion file (.bvh, .amc, .fbx, .gltf, .glb, .dae; FILE#N is animation N)")
+      ->required();
+  command->add_option("OUT", args->output,
+                      "output file, in the format of its extension: .bvh, .fbx (ASCII FBX), .gltf "
+                      "(and its .bin) or .glb (written atomically)")
+      ->required();
   command->add_option("--range", args->range,
                       "frames START:END of the input, 0-based, END exclusive (e.g. 120:480)");
   command->add_option("--fps", args->fps, "resample to this frame rate (slerp of rotations)")
       ->check(CLI::Range(0.1, 10000.0));  // the frame rates a BVH file may declare
   add_input_options(*command, args->input_options);
   return [args] {
-    if (std::filesystem::path(args->output).extension() != ".bvh") {
-      return report(make_error(ErrorKind::usage, "output '{}' must end in .bvh", args->output));
+    const std::string ext = std::filesystem::path(args->output).extension().string();
+    const auto format = ext.size() > 1 ? parse_motion_format(ext.substr(1)) : std::nullopt;
+    if (!format) {
+      return report(make_error(ErrorKind::usage, "output '{}' must end in .bvh, .fbx, .gltf or .glb",
+                               args->output));
     }
     const auto input = resolve_input(args->input);
-    if (auto refused = refuse_overwriting_input(args->output, input); !refused) {
-      return report(refused.error());
+    for (const auto& output : written_files(args->output, *format)) {
+      if (auto refused = refuse_overwriting_input(output, split_animation_address(input).file); !refused) {
+        return report(refused.error());
+      }
     }
     auto clip = read_motion(input, args->input_options.read_options());
     if (!clip) return report(clip.error());
@@ -56,7 +68,7 @@ Run add_convert_command(CLI::App& app) {
       if (!resampled) return report(resampled.error());
       result = std::move(*resampled);
     }
-    if (const auto written = write_bvh(result, args->output); !written) {
+    if (const auto written = write_motion(result, args->output, *format); !written) {
       return report(written.error());
     }
     std::fprintf(stderr, "wrote %s: %d frames at %.6g fps, %zu joints\n", args->output.c_str(),

@@ -15,6 +15,7 @@ ReadOptions InputOptions::read_options() const {
   ReadOptions options;
   if (!asf.empty()) options.asf_path = resolve_input(asf);
   if (bvh_unit_m > 0) options.bvh_unit_m = bvh_unit_m;
+  if (!animation.empty()) options.animation = animation;
   return options;
 }
 
@@ -33,6 +34,10 @@ void add_input_options(CLI::App& command, InputOptions& options) {
   command.add_option("--bvh-unit", options.bvh_unit_m,
                      "metres per BVH length unit (default: guessed from the skeleton's height)")
       ->check(CLI::PositiveNumber);
+  command.add_option("--animation", options.animation,
+                     "which animation of an FBX, glTF or Collada file: its name or its number "
+                     "from 0 (default: the first; FILE#N also picks animation N; import takes "
+                     "every animation without it)");
   command.add_option("--map", options.map,
                      "JSON file mapping feature joints to skeleton joints, e.g. "
                      "{\"left_hand\": \"LeftWrist\"}");

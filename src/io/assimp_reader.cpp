@@ -198,6 +198,36 @@ Expected<Clip> read_assimp(const std::filesystem::path& path, const ReadOptions&
   }
 }
 
+Expected<std::vector<Clip>> read_assimp_animations(const std::filesystem::path& file,
+                                                   const ReadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) return file_error(ErrorKind::io, file.string(), "no such file");
+  const std::string format = format_of(lower_extension(file));
+  try {
+    Assimp::Importer importer;
+    configure(importer);
+    const aiScene* scene = importer.ReadFile(file.string(), 0);
+    const unsigned count = scene != nullptr && scene->mAnimations != nullptr ? scene->mNumAnimations : 0;
+    if (count <= 1) {
+      auto clip = clip_of_scene(scene, importer, file.string(), format, options, std::nullopt);
+      if (!clip) return clip.take_error();
+      return std::vector<Clip>{std::move(*clip)};
+    }
+    auto conversion = scene_conversion(*scene, format, file.string());
+    if (!conversion) return conversion.take_error();
+    std::vector<Clip> clips;
+    for (unsigned a = 0; a < count; ++a) {
+      const std::string address = animation_address(file, static_cast<int>(a)).string();
+      auto clip = scene_to_clip(*scene, a, *conversion, address, format);
+      if (!clip) return clip.take_error();
+      clips.push_back(std::move(*clip));
+    }
+    return clips;
+  } catch (const std::exception& e) {
+    return file_error(ErrorKind::bad_input, file.string(), "assimp failed: {}", e.what());
+  }
+}
+
 Expected<Clip> parse_assimp(std::string_view bytes, const std::string& file_name, const ReadOptions& options) {
   const std::string ext = lower_extension(file_name);
   const std::string format = format_of(ext);

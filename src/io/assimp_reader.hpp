@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/error.hpp"
 #include "io/read_options.hpp"
@@ -42,6 +43,10 @@ Expected<int> count_animations(const std::filesystem::path& file);
 
 // The animation that options.animation or the path's "#N" names (else the first).
 Expected<Clip> read_assimp(const std::filesystem::path& path, const ReadOptions& options = {});
+// Every animation of the file, one import: each clip's source is "FILE#N" when there
+// are several, else FILE (import indexes each as its own clip).
+Expected<std::vector<Clip>> read_assimp_animations(const std::filesystem::path& file,
+                                                   const ReadOptions& options = {});
 // The same from bytes in memory; `file_name` names them in errors and its extension
 // tells assimp the format.
 Expected<Clip> parse_assimp(std::string_view bytes, const std::string& file_name,

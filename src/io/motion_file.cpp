@@ -21,4 +21,18 @@ Expected<Clip> read_motion(const std::filesystem::path& path, const ReadOptions&
                     "unknown motion format '{}' (expected .bvh, .amc, .fbx, .gltf, .glb or .dae)", ext);
 }
 
+Expected<std::vector<Clip>> read_motion_clips(const std::filesystem::path& path,
+                                              const ReadOptions& options) {
+  const AnimationAddress address = split_animation_address(path);
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (is_assimp_extension(ext) && !address.animation && !options.animation) {
+    return read_assimp_animations(path, options);
+  }
+  auto clip = read_motion(path, options);
+  if (!clip) return clip.take_error();
+  return std::vector<Clip>{std::move(*clip)};
+}
+
 }  // namespace ps
