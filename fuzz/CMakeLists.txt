@@ -1,11 +1,12 @@
-# libFuzzer targets fuzz_bvh, fuzz_asf, fuzz_amc, fuzz_frames, fuzz_take, fuzz_descriptions
+# libFuzzer targets fuzz_bvh, fuzz_asf, fuzz_amc, fuzz_assimp, fuzz_frames, fuzz_take, fuzz_descriptions
 # which also compiles every library with -fsanitize=fuzzer-no-link,address,undefined;
 # run them with scripts/fuzz.sh).
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "PUPPETSEARCH_FUZZ needs clang++ (libFuzzer); use `cmake --preset fuzz`")
 endif()
 
-foreach(target bvh asf amc)
+# assimp: FBX, glTF and Collada through src/io/assimp_*.cpp.
+foreach(target bvh asf amc assimp)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_include_directories(fuzz_${target} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "io/asf_amc.hpp"
+#include "io/assimp_reader.hpp"
 #include "io/bvh.hpp"
 #include "skeleton/kinematics.hpp"
 
@@ -240,6 +241,31 @@ inline void abort_on(const Problems& problems) {
   if (problems.empty()) return;
   for (const std::string& p : problems) fmt::print(stderr, "fuzz contract violation: {}\n", p);
   std::abort();
+}
+
+// FBX, glTF and Collada (assimp): the first byte names the format ('F' .fbx, 'T'
+// .gltf, 'B' .glb, 'D' .dae; any other byte picks one by its value), the rest is the
+// file. Crashes inside assimp itself show up here too.
+inline std::pair<std::string, std::string_view> assimp_input(std::string_view data) {
+  static const char* const kNames[] = {"fuzz.fbx", "fuzz.gltf", "fuzz.glb", "fuzz.dae"};
+  if (data.empty()) return {kNames[2], data};
+  const char pick = data.front();
+  const int which = pick == 'F' ? 0 : pick == 'T' ? 1 : pick == 'B' ? 2 : pick == 'D' ? 3
+                                                                      : static_cast<unsigned char>(pick) % 4;
+  return {kNames[which], data.substr(1)};
+}
+
+inline Problems run_assimp(std::string_view data) {
+  Problems problems;
+  const auto [name, bytes] = assimp_input(data);
+  auto clip = parse_assimp(bytes, name);
+  if (!clip) {
+    check_error(clip.error(), "parse_assimp", problems);
+    return problems;
+  }
+  check_clip(*clip, "parse_assimp", problems);
+  if (problems.empty()) check_bvh_round_trip(*clip, "parse_assimp", problems);
+  return problems;
 }
 
 }  // namespace ps::fuzz

@@ -18,7 +18,7 @@ fi
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 data="${PUPPETSEARCH_DATA:-$repo/../shared/mocap}"
 build="$repo/build/fuzz"
-targets=(bvh asf amc frames take descriptions index_rows json_bodies)
+targets=(bvh asf amc assimp frames take descriptions index_rows json_bodies)
 cd "$repo"
 
 echo "== building fuzz targets (preset fuzz)"

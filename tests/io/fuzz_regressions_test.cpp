@@ -20,6 +20,7 @@ namespace {
 fuzz::Problems run(const std::string& target, std::string_view text) {
   if (target == "bvh") return fuzz::run_bvh(text);
   if (target == "asf") return fuzz::run_asf(text);
+  if (target == "assimp") return fuzz::run_assimp(text);
   return fuzz::run_amc(text);
 }
 
@@ -29,7 +30,7 @@ std::string join(const fuzz::Problems& problems) {
   return out;
 }
 
-const char* const kTargets[] = {"bvh", "asf", "amc"};
+const char* const kTargets[] = {"bvh", "asf", "amc", "assimp"};
 
 // --- invalid inputs: errors, never violations --------------------------------------
 
@@ -84,6 +85,10 @@ TEST(FuzzInputs, SeedsParseAndPassThePipeline) {
       const std::string t = target;
       if (t == "bvh") {
         auto clip = parse_bvh(*text, file.string());
+        EXPECT_TRUE(clip) << clip.error().describe();
+      } else if (t == "assimp") {
+        const auto [name, bytes] = fuzz::assimp_input(*text);
+        auto clip = parse_assimp(bytes, name);
         EXPECT_TRUE(clip) << clip.error().describe();
       } else if (t == "asf") {
         auto asf = parse_asf(*text, file.string());
