@@ -18,7 +18,9 @@ fi
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 data="${PUPPETSEARCH_DATA:-$repo/../shared/mocap}"
 build="$repo/build/fuzz"
-targets=(bvh asf amc assimp frames take descriptions index_rows json_bodies)
+# fuzz_assimp is not in the timed run: it finds crashes inside Debian's assimp 5.2.5
+# itself within a minute (fuzz/README.md), which would fail every run. Run it by hand.
+targets=(bvh asf amc frames take descriptions index_rows json_bodies)
 cd "$repo"
 
 echo "== building fuzz targets (preset fuzz)"

@@ -2,7 +2,7 @@
 # Runs every test: the unit and real-data tests under AddressSanitizer and UBSan
 # (the `dev` preset), then each fuzz target for a bounded time.
 # Environment: PUPPETSEARCH_DATA (default ../shared/mocap beside the checkout),
-# FUZZ_SECONDS per fuzz target (default 6: nine targets; their seeds and regressions
+# FUZZ_SECONDS per fuzz target (default 6: eight targets; their seeds and regressions
 # also replay in the unit tests; 0 skips fuzzing).
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -4,7 +4,9 @@
 // file's name; it catches its own exceptions, and we catch any that get out.
 #include "io/assimp_reader.hpp"
 
+#include <assimp/BaseImporter.h>
 #include <assimp/Importer.hpp>
+#include <assimp/importerdesc.h>
 #include <assimp/config.h>
 #include <assimp/metadata.h>
 
@@ -14,6 +16,23 @@
 
 #include "core/text.hpp"
 #include "io/assimp_internal.hpp"
+
+#include <stdexcept>
+
+// Debian's libassimp 5.2 is built with its assertions on: a failed ai_assert, which
+// malformed input can reach (a Collada <float_array> whose count does not match its
+// numbers), calls Assimp::aiAssertViolation, and the library's own version aborts the
+// process. This definition takes its place (the program's symbol wins over the shared
+// library's) and throws instead, which assimp's importer, or read_assimp, catches as a
+// failed import with the check in its message.
+namespace Assimp {
+void aiAssertViolation(const char* expression, const char* file, int line);
+void aiAssertViolation(const char* expression, const char* file, int line) {
+  throw std::runtime_error(fmt::format("assimp's internal check '{}' failed ({}:{})",
+                                       expression != nullptr ? expression : "?",
+                                       file != nullptr ? file : "?", line));
+}
+}  // namespace Assimp
 
 namespace ps {
 
@@ -35,7 +54,26 @@ std::string format_of(const std::string& lower_ext) {
   return "gltf";
 }
 
-void configure(Assimp::Importer& importer) {
+// Only the importers for the file's own format: given bytes its importer rejects,
+// assimp would otherwise try each of its ~40 importers in turn, and some of them read
+// past the end of a small buffer (fuzz_assimp found one). Unregistered importers are
+// ours to delete.
+void keep_importers_for(Assimp::Importer& importer, const std::string& lower_ext) {
+  const std::string wanted = lower_ext.empty() ? "" : lower_ext.substr(1);
+  for (std::size_t i = importer.GetImporterCount(); i-- > 0;) {
+    Assimp::BaseImporter* candidate = importer.GetImporter(i);
+    const aiImporterDesc* info = candidate != nullptr ? candidate->GetInfo() : nullptr;
+    bool keep = false;
+    if (info != nullptr && info->mFileExtensions != nullptr) {
+      const std::string extensions = std::string(" ") + info->mFileExtensions + " ";
+      keep = extensions.find(" " + wanted + " ") != std::string::npos;
+    }
+    if (!keep && importer.UnregisterLoader(candidate) == aiReturn_SUCCESS) delete candidate;
+  }
+}
+
+void configure(Assimp::Importer& importer, const std::string& lower_ext) {
+  keep_importers_for(importer, lower_ext);
   // One node per FBX model: its pivots and pre/post rotations folded in, rather than
   // chains of "$AssimpFbx$" helper nodes between the bones.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
@@ -93,7 +131,7 @@ double metadata_number(const aiMetadata* meta, const char* key, double fallback)
       case AI_BOOL: return *static_cast<const bool*>(entry.mData) ? 1 : 0;
       case AI_INT32: return *static_cast<const std::int32_t*>(entry.mData);
       case AI_UINT64: return static_cast<double>(*static_cast<const std::uint64_t*>(entry.mData));
-      case AI_FLOAT: return *static_cast<const float*>(entry.mData);
+      case AI_FLOAT: return static_cast<double>(*static_cast<const float*>(entry.mData));
       case AI_DOUBLE: return *static_cast<const double*>(entry.mData);
       default: return fallback;
     }
@@ -171,7 +209,7 @@ std::filesystem::path animation_address(const std::filesystem::path& file, int a
 Expected<int> count_animations(const std::filesystem::path& file) {
   try {
     Assimp::Importer importer;
-    configure(importer);
+    configure(importer, lower_extension(file));
     const aiScene* scene = importer.ReadFile(file.string(), 0);
     if (scene == nullptr) return import_failed(importer, file.string(), format_of(lower_extension(file)));
     return static_cast<int>(scene->mAnimations != nullptr ? scene->mNumAnimations : 0);
@@ -190,7 +228,7 @@ Expected<Clip> read_assimp(const std::filesystem::path& path, const ReadOptions&
   const std::string format = format_of(lower_extension(address.file));
   try {
     Assimp::Importer importer;
-    configure(importer);
+    configure(importer, lower_extension(address.file));
     const aiScene* scene = importer.ReadFile(address.file.string(), 0);
     return clip_of_scene(scene, importer, file, format, options, address.animation);
   } catch (const std::exception& e) {
@@ -205,7 +243,7 @@ Expected<std::vector<Clip>> read_assimp_animations(const std::filesystem::path& 
   const std::string format = format_of(lower_extension(file));
   try {
     Assimp::Importer importer;
-    configure(importer);
+    configure(importer, lower_extension(file));
     const aiScene* scene = importer.ReadFile(file.string(), 0);
     const unsigned count = scene != nullptr && scene->mAnimations != nullptr ? scene->mNumAnimations : 0;
     if (count <= 1) {
@@ -234,7 +272,7 @@ Expected<Clip> parse_assimp(std::string_view bytes, const std::string& file_name
   if (bytes.empty()) return file_error(ErrorKind::bad_input, file_name, "empty file: not a {} file", format);
   try {
     Assimp::Importer importer;
-    configure(importer);
+    configure(importer, ext);
     const std::string hint = ext.empty() ? "" : ext.substr(1);
     const aiScene* scene = importer.ReadFileFromMemory(bytes.data(), bytes.size(), 0, hint.c_str());
     return clip_of_scene(scene, importer, file_name, format, options, std::nullopt);

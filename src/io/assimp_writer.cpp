@@ -235,6 +235,23 @@ std::vector<std::filesystem::path> written_files(const std::filesystem::path& pa
   return files;
 }
 
+Expected<std::string> format_motion(const Clip& clip, MotionFormat format) {
+  if (format == MotionFormat::bvh) return format_bvh(clip);
+  if (format == MotionFormat::gltf) {
+    return make_error(ErrorKind::usage, "a .gltf comes with a .bin: download glb (one file) instead");
+  }
+  namespace fs = std::filesystem;
+  const fs::path folder = temporary_folder(fs::temp_directory_path() / "puppetsearch-download");
+  std::error_code ec;
+  fs::create_directory(folder, ec);
+  if (ec) return file_error(ErrorKind::io, folder.string(), "cannot create a temporary folder: {}", ec.message());
+  const fs::path file = folder / fmt::format("motion{}", format_extension(format));
+  auto written = write_motion(clip, file, format);
+  Expected<std::string> bytes = written ? read_file(file) : Expected<std::string>(written.take_error());
+  fs::remove_all(folder, ec);
+  return bytes;
+}
+
 Status write_motion(const Clip& clip, const std::filesystem::path& path, MotionFormat format) {
   if (format == MotionFormat::bvh) return write_bvh(clip, path);
   if (auto valid = clip.validate(); !valid) return valid.take_error();

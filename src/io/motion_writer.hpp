@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/error.hpp"
 #include "skeleton/clip.hpp"
@@ -26,6 +27,10 @@ std::string_view format_extension(MotionFormat format);  // ".bvh", ".fbx", ".gl
 // Writes atomically: each file is written under a temporary name and renamed into
 // place. A .gltf comes with its buffer, <stem>.bin, beside it (renamed first).
 Status write_motion(const Clip& clip, const std::filesystem::path& path, MotionFormat format);
+
+// The file's bytes, for a download: BVH text, or FBX or GLB written through a
+// temporary folder. glTF (.gltf) is two files, so it is a usage error here (use glb).
+Expected<std::string> format_motion(const Clip& clip, MotionFormat format);
 
 // The files write_motion writes for `path` (the .gltf's .bin too), to check for
 // existing files before writing.

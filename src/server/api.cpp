@@ -15,6 +15,7 @@
 #include "server/body.hpp"
 #include "server/results.hpp"
 #include "io/bvh.hpp"
+#include "io/motion_writer.hpp"
 #include "io/motion_file.hpp"
 #include "retrieval/settings.hpp"
 #include "retrieval/weights.hpp"
@@ -244,11 +245,17 @@ void register_api(WebServer::State& state) {
     const auto ix = s.current();
     const auto behavior = find_behavior(*ix, req.matches[1]);
     if (!behavior) return send_error(res, 404, "no behaviour with that id in the index");
+    // ?format=bvh (default), fbx or glb: as `puppetsearch export --format`.
+    const std::string format_name = req.has_param("format") ? req.get_param_value("format") : "bvh";
+    const auto format = parse_motion_format(format_name);
+    if (!format || *format == MotionFormat::gltf) {
+      return send_error(res, 400, "format must be bvh, fbx or glb");
+    }
     // The same cut and file name as `puppetsearch export` (app/export.hpp).
     Expected<std::vector<ExportedBehavior>> exported = make_error(ErrorKind::internal, "not exported");
     {
       std::lock_guard lock(ix->index_mutex);
-      exported = export_behaviors(ix->index, {behavior->id});
+      exported = export_behaviors(ix->index, {behavior->id}, {}, *format);
     }
     if (!exported) return send_error(res, exported.error());
     const ExportedBehavior& out = exported->front();
@@ -261,11 +268,16 @@ void register_api(WebServer::State& state) {
       BehaviorEntry trimmed = out.behavior;
       trimmed.start_frame = span->first;
       trimmed.end_frame = span->second;
-      res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"", export_file_name(trimmed)));
-      return res.set_content(format_bvh(*cut), "application/octet-stream");
+      auto bytes = format_motion(*cut, *format);
+      if (!bytes) return send_error(res, bytes.error());
+      res.set_header("Content-Disposition",
+                     fmt::format("attachment; filename=\"{}\"", export_file_name(trimmed, *format)));
+      return res.set_content(*bytes, "application/octet-stream");
     }
+    auto bytes = format_motion(out.clip, *format);
+    if (!bytes) return send_error(res, bytes.error());
     res.set_header("Content-Disposition", fmt::format("attachment; filename=\"{}\"", out.file_name));
-    res.set_content(format_bvh(out.clip), "application/octet-stream");
+    res.set_content(*bytes, "application/octet-stream");
   });
 
   http.Post("/api/query", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {

@@ -4,6 +4,7 @@
 #include <atomic>
 
 #include "app/query.hpp"
+#include "io/assimp_reader.hpp"
 #include "io/bvh.hpp"
 #include "server/server_fixture.hpp"
 
@@ -45,6 +46,26 @@ TEST_F(ServerTest, BehavioursPreviewsAndBvhExport) {
   ASSERT_TRUE(clip) << clip.error().describe();
   EXPECT_EQ(clip->frames, b["end_frame"].get<int>() - b["start_frame"].get<int>());
   EXPECT_NEAR(clip->fps, b["fps"].get<double>(), 1e-6);
+
+  // ?format=glb and fbx: the same frames through assimp, named .glb / .fbx; gltf (two
+  // files) and unknown formats are refused.
+  const std::string url = "/api/behaviors/" + std::to_string(b["id"].get<int>()) + "/bvh?format=";
+  for (const std::string format : {"glb", "fbx"}) {
+    auto file = client().Get((url + format).c_str());
+    ASSERT_TRUE(file);
+    ASSERT_EQ(file->status, 200) << file->body;
+    const std::string stem = name.substr(0, name.size() - 4);
+    EXPECT_EQ(file->get_header_value("Content-Disposition"), "attachment; filename=\"" + stem + "." + format + "\"");
+    auto read = parse_assimp(file->body, "export." + format);
+    ASSERT_TRUE(read) << read.error().describe();
+    EXPECT_EQ(read->frames, clip->frames);
+    EXPECT_EQ(read->joint_count(), clip->joint_count());
+  }
+  for (const std::string format : {"gltf", "obj"}) {
+    auto refused = client().Get((url + format).c_str());
+    ASSERT_TRUE(refused);
+    EXPECT_EQ(refused->status, 400) << format;
+  }
 }
 
 TEST_F(ServerTest, QueryFromAnUploadedTakeMatchesTheLibrary) {
