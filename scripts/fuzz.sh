@@ -18,6 +18,8 @@ fi
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 data="${PUPPETSEARCH_DATA:-$repo/../shared/mocap}"
 build="$repo/build/fuzz"
+# fuzz_assimp is not in the timed run: it finds crashes inside Debian's assimp 5.2.5
+# itself within a minute (fuzz/README.md), which would fail every run. Run it by hand.
 targets=(bvh asf amc frames take descriptions index_rows json_bodies)
 cd "$repo"
 
