@@ -14,8 +14,10 @@
 #include <cctype>
 #include <cmath>
 
+#include "core/isolated.hpp"
 #include "core/text.hpp"
 #include "io/assimp_internal.hpp"
+#include "io/clip_transfer.hpp"
 
 #include <stdexcept>
 
@@ -206,7 +208,10 @@ std::filesystem::path animation_address(const std::filesystem::path& file, int a
   return file.string() + "#" + std::to_string(animation);
 }
 
-Expected<int> count_animations(const std::filesystem::path& file) {
+namespace {
+
+// In this process: what the public functions below run in a child process.
+Expected<int> count_animations_here(const std::filesystem::path& file) {
   try {
     Assimp::Importer importer;
     configure(importer, lower_extension(file));
@@ -218,7 +223,7 @@ Expected<int> count_animations(const std::filesystem::path& file) {
   }
 }
 
-Expected<Clip> read_assimp(const std::filesystem::path& path, const ReadOptions& options) {
+Expected<Clip> read_assimp_here(const std::filesystem::path& path, const ReadOptions& options) {
   const AnimationAddress address = split_animation_address(path);
   const std::string file = path.string();
   std::error_code ec;
@@ -236,8 +241,8 @@ Expected<Clip> read_assimp(const std::filesystem::path& path, const ReadOptions&
   }
 }
 
-Expected<std::vector<Clip>> read_assimp_animations(const std::filesystem::path& file,
-                                                   const ReadOptions& options) {
+Expected<std::vector<Clip>> read_assimp_animations_here(const std::filesystem::path& file,
+                                                        const ReadOptions& options) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) return file_error(ErrorKind::io, file.string(), "no such file");
   const std::string format = format_of(lower_extension(file));
@@ -266,6 +271,51 @@ Expected<std::vector<Clip>> read_assimp_animations(const std::filesystem::path& 
   }
 }
 
+}  // namespace
+
+// Files are read in a child process (core/isolated.hpp): Debian's assimp 5.2 crashes
+// on some malformed glTF files (fuzz_assimp finds them within a minute), and a crash
+// must cost one file, not the import or the server reading it.
+Expected<int> count_animations(const std::filesystem::path& file) {
+  auto bytes = run_isolated(
+      [&] {
+        const auto count = count_animations_here(file);
+        return count ? "#" + std::to_string(*count) : encode_clips(count.error());
+      },
+      file.string());
+  if (!bytes) return bytes.take_error();
+  if (!bytes->empty() && bytes->front() == '#') return std::stoi(bytes->substr(1));
+  auto decoded = decode_clips(*bytes, file.string());
+  if (!decoded) return decoded.take_error();
+  return make_error(ErrorKind::internal, "{}: counting animations gave no count", file.string());
+}
+
+Expected<std::vector<Clip>> read_assimp_animations(const std::filesystem::path& file,
+                                                   const ReadOptions& options) {
+  auto bytes = run_isolated([&] { return encode_clips(read_assimp_animations_here(file, options)); },
+                            file.string());
+  if (!bytes) return bytes.take_error();
+  return decode_clips(*bytes, file.string());
+}
+
+Expected<Clip> read_assimp(const std::filesystem::path& path, const ReadOptions& options) {
+  auto bytes = run_isolated(
+      [&] {
+        auto clip = read_assimp_here(path, options);
+        if (!clip) return encode_clips(clip.error());
+        std::vector<Clip> one;
+        one.push_back(std::move(*clip));
+        return encode_clips(one);
+      },
+      path.string());
+  if (!bytes) return bytes.take_error();
+  auto clips = decode_clips(*bytes, path.string());
+  if (!clips) return clips.take_error();
+  if (clips->size() != 1) return make_error(ErrorKind::internal, "{}: the reader gave no clip", path.string());
+  return std::move(clips->front());
+}
+
+// In this process, for the fuzz target: it is there to find the crashes.
 Expected<Clip> parse_assimp(std::string_view bytes, const std::string& file_name, const ReadOptions& options) {
   const std::string ext = lower_extension(file_name);
   const std::string format = format_of(ext);

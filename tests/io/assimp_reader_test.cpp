@@ -273,5 +273,30 @@ TEST(AssimpReader, TruncatedAndCorruptFilesGiveLocatedErrors) {
   EXPECT_EQ(absent.error().kind, ErrorKind::io);
 }
 
+// Debian's assimp 5.2 dereferences null on this glTF (fuzz_assimp found it: a scene
+// without nodes, channels without a target node). Files are read in a child process,
+// so the crash is an error about the file, and the reading process goes on.
+TEST(AssimpReader, AFileThatCrashesAssimpIsAnErrorAboutTheFile) {
+  const fs::path source = fs::path(PUPPETSEARCH_SOURCE_DIR) / "fuzz" / "assimp-crashes" /
+                          "scene-without-nodes-channels-without-target.gltf";
+  auto bytes = read_file(source);
+  ASSERT_TRUE(bytes) << bytes.error().describe();
+  const fs::path file = write_scratch("crashes-assimp.gltf", *bytes);
+  for (int attempt = 0; attempt < 2; ++attempt) {  // and the process reads on
+    auto clip = read_motion(file);
+    ASSERT_FALSE(clip);
+    EXPECT_EQ(clip.error().kind, ErrorKind::bad_input);
+    EXPECT_EQ(clip.error().file, file.string());
+    EXPECT_NE(clip.error().message.find("crashed"), std::string::npos) << clip.error().describe();
+  }
+  auto counted = count_animations(file);
+  ASSERT_FALSE(counted);
+  EXPECT_NE(counted.error().message.find("crashed"), std::string::npos);
+  // A good file still reads, and the same clip comes out of the child process.
+  auto good = read_motion(write_scratch("good.gltf", kTwoAnimations));
+  ASSERT_TRUE(good) << good.error().describe();
+  EXPECT_GT(good->frames, 1);
+}
+
 }  // namespace
 }  // namespace ps
