@@ -3,30 +3,74 @@
 #include <algorithm>
 #include <cmath>
 
+#include "skeleton/kinematics.hpp"
+
 namespace ps {
 
-Mat3 body_frame_from_root(const Quat& root_world_rotation, const Vec3& rest_forward,
-                          const Vec3& rest_left) {
-  Vec3 forward = root_world_rotation * rest_forward;
-  forward.y() = 0.0;
-  double length = forward.norm();
-  if (length < 0.2) {
-    // The root's forward points nearly straight up or down (a handstand, lying on
-    // the back): take the heading from its left axis instead, left x up = forward.
-    Vec3 left = root_world_rotation * rest_left;
-    left.y() = 0.0;
-    forward = left.cross(Vec3::UnitY());
-    length = forward.norm();
-    if (length < 1e-9) forward = Vec3::UnitZ(), length = 1.0;
-  }
-  const Vec3 z = forward / length;
-  const Vec3 y = Vec3::UnitY();
-  const Vec3 x = y.cross(z);
+namespace {
+
+Mat3 rows_of(const Vec3& x, const Vec3& y, const Vec3& z) {
   Mat3 body_R_world;
   body_R_world.row(0) = x.transpose();
   body_R_world.row(1) = y.transpose();
   body_R_world.row(2) = z.transpose();
   return body_R_world;
+}
+
+Vec3 along_ground(const Vec3& v, const Vec3& up) { return v - v.dot(up) * up; }
+
+// Any unit vector perpendicular to `up`.
+Vec3 perpendicular(const Vec3& up) {
+  const Vec3 a = std::abs(up.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitZ();
+  return along_ground(a, up).normalized();
+}
+
+}  // namespace
+
+Vec3 snap_to_axis(const Vec3& direction) {
+  const double length = direction.norm();
+  if (!(length > 1e-12)) return Vec3::UnitY();
+  const Vec3 unit = direction / length;
+  int axis = 0;
+  unit.cwiseAbs().maxCoeff(&axis);
+  if (std::abs(unit[axis]) < std::cos(25.0 * 3.14159265358979323846 / 180.0)) return unit;
+  Vec3 snapped = Vec3::Zero();
+  snapped[axis] = unit[axis] > 0 ? 1.0 : -1.0;
+  return snapped;
+}
+
+Mat3 body_frame_from_root(const Quat& root_world_rotation, const Vec3& rest_forward,
+                          const Vec3& rest_left, const Vec3& up) {
+  Vec3 forward = along_ground(root_world_rotation * rest_forward, up);
+  double length = forward.norm();
+  if (length < 0.2) {
+    // The root's forward points nearly straight up or down (a handstand, lying on
+    // the back): take the heading from its left axis instead, left x up = forward.
+    const Vec3 left = along_ground(root_world_rotation * rest_left, up);
+    forward = left.cross(up);
+    length = forward.norm();
+    if (length < 1e-9) forward = perpendicular(up).cross(up), length = forward.norm();
+  }
+  const Vec3 z = forward / length;
+  return rows_of(up.cross(z), up, z);
+}
+
+Mat3 body_frame_from_positions(const Vec3& left_hip, const Vec3& right_hip,
+                               const Vec3& left_shoulder, const Vec3& right_shoulder,
+                               const Vec3& up, const Vec3& previous_left) {
+  // A pair stands on end when its ground part is under a quarter of its length.
+  auto level = [&](const Vec3& pair, Vec3& out) {
+    const Vec3 ground = along_ground(pair, up);
+    if (!(ground.norm() > 0.25 * pair.norm()) || !(ground.norm() > 1e-9)) return false;
+    out = ground.normalized();
+    return true;
+  };
+  Vec3 x;
+  if (!level(left_hip - right_hip, x) && !level(left_shoulder - right_shoulder, x) &&
+      !level(previous_left, x)) {
+    x = perpendicular(up);
+  }
+  return rows_of(x, up, x.cross(up));
 }
 
 Expected<FeatureExtractor> FeatureExtractor::create(std::shared_ptr<const Skeleton> skeleton,
@@ -39,13 +83,30 @@ Expected<FeatureExtractor> FeatureExtractor::create(std::shared_ptr<const Skelet
   const Skeleton& s = *extractor.skeleton_;
 
   // Rest frame of the root: rest rotations are the identity, so world = root frame.
+  // The rest pose stands when the neck is above the feet by most of the length of
+  // the bones between them (not so for a rig whose bones all lie along one axis).
   const auto rest = s.rest_positions_m();
-  const Vec3 hips = rest[map->joints[static_cast<int>(FeatureJoint::left_hip)]] -
-                    rest[map->joints[static_cast<int>(FeatureJoint::right_hip)]];
-  Vec3 left = hips - hips.dot(Vec3::UnitY()) * Vec3::UnitY();
+  auto at = [&](FeatureJoint joint) { return rest[map->joints[static_cast<int>(joint)]]; };
+  auto path_length = [&](FeatureJoint joint) {
+    double length = 0;
+    for (int j = map->joints[static_cast<int>(joint)]; s.parent(j) >= 0; j = s.parent(j)) {
+      length += s.offset_m(j).norm();
+    }
+    return length;
+  };
+  const Vec3 standing = at(FeatureJoint::neck) - 0.5 * (at(FeatureJoint::left_foot) + at(FeatureJoint::right_foot));
+  extractor.rest_stands_ =
+      standing.norm() >= 0.6 * (path_length(FeatureJoint::neck) + path_length(FeatureJoint::left_foot));
+  if (extractor.rest_stands_) extractor.rest_up_ = snap_to_axis(standing);
+  const Vec3& up = extractor.rest_up_;
+  const Vec3 hips = at(FeatureJoint::left_hip) - at(FeatureJoint::right_hip);
+  const Vec3 left = along_ground(hips, up);
   if (left.norm() > 1e-9) {
     extractor.rest_left_ = left.normalized();
-    extractor.rest_forward_ = extractor.rest_left_.cross(Vec3::UnitY());
+    extractor.rest_forward_ = extractor.rest_left_.cross(up);
+  } else {
+    extractor.rest_left_ = perpendicular(up);
+    extractor.rest_forward_ = extractor.rest_left_.cross(up);
   }
 
   std::vector<char> needed(s.size(), 0);
@@ -96,6 +157,9 @@ void FeatureExtractor::run_frames(const Clip& clip, int first, Eigen::Ref<Featur
   const int root_slot = slot_of_joint_[map_.root];
   std::array<int, kFeatureJointCount> feature_slots{};
   for (int k = 0; k < kFeatureJointCount; ++k) feature_slots[k] = slot_of_joint_[map_.joints[k]];
+  auto slot_of = [&](FeatureJoint joint) { return feature_slots[static_cast<int>(joint)]; };
+  const Vec3 up = clip_up(clip);
+  Vec3 previous_left = along_ground(rest_left_, up);
 
   for (Eigen::Index row = 0; row < out.rows(); ++row) {
     const int frame = first + static_cast<int>(row);
@@ -118,7 +182,11 @@ void FeatureExtractor::run_frames(const Clip& clip, int first, Eigen::Ref<Featur
         rot[slot] = rot[parent_slot] * local[j];
       }
     }
-    const Mat3 body_R_world = body_frame_from_root(rot[root_slot], rest_forward_, rest_left_);
+    const Mat3 body_R_world = body_frame_from_positions(
+        pos[slot_of(FeatureJoint::left_hip)], pos[slot_of(FeatureJoint::right_hip)],
+        pos[slot_of(FeatureJoint::left_shoulder)], pos[slot_of(FeatureJoint::right_shoulder)], up,
+        previous_left);
+    previous_left = body_R_world.row(0).transpose();
     const Vec3 origin = pos[root_slot];
     if (roots != nullptr) {
       // Row 2 of body_R_world is the facing direction (sin h, 0, cos h) in the world.
@@ -136,6 +204,22 @@ void FeatureExtractor::run_frames(const Clip& clip, int first, Eigen::Ref<Featur
       dst[3 * k + 2] = static_cast<float>(p.z());
     }
   }
+}
+
+Vec3 FeatureExtractor::clip_up(const Clip& clip) const {
+  if (rest_stands_ || clip.frames <= 0) return rest_up_;
+  // Up to 64 frames spread over the clip: where, on average, is the neck from the feet?
+  std::vector<Vec3> positions(static_cast<std::size_t>(skeleton_->size()));
+  std::vector<Quat> rotations(positions.size());
+  auto joint = [&](FeatureJoint j) { return positions[static_cast<std::size_t>(map_.joints[static_cast<int>(j)])]; };
+  Vec3 sum = Vec3::Zero();
+  const int samples = std::min(clip.frames, 64);
+  for (int i = 0; i < samples; ++i) {
+    const int frame = static_cast<int>(static_cast<long long>(i) * clip.frames / samples);
+    forward_kinematics(clip, frame, positions, rotations);
+    sum += joint(FeatureJoint::neck) - 0.5 * (joint(FeatureJoint::left_foot) + joint(FeatureJoint::right_foot));
+  }
+  return snap_to_axis(sum);
 }
 
 FeatureMatrix FeatureExtractor::run(const Clip& clip) const {

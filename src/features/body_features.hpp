@@ -1,11 +1,15 @@
 // The paper's feature vector (section 4.1): the 14 feature joints' positions in the
 // body-centred frame of each frame, in metres.
 //
-// Body-centred frame: origin at the root (pelvis) joint; +Y the world's up; +Z the
-// root's facing direction projected onto the ground plane; +X = Y x Z, which is the
-// character's left (right-handed). The root's facing direction is the rest pose's
-// forward direction carried by the root's rotation (see rest_forward()), so turning
-// the whole clip about the vertical axis or moving it leaves the features unchanged.
+// Body-centred frame: origin at the root (pelvis) joint; +Y the rig's up; +X the
+// character's left, the left hip minus the right hip in the ground plane (the
+// shoulders when the hips stand on end, as when lying on one side); +Z = X x Y its
+// facing direction. Measured from each frame's joint positions, not from the rig's
+// rest pose or bone axes, so that turning or moving the whole clip, or re-expressing
+// the same motion on a rig with another rest pose or other bone axes, leaves the
+// features unchanged. The rig's up is the world axis its rest pose stands along (a
+// Z-up rig's +Z), or, for a rest pose that does not stand (every bone along one
+// axis), the axis the clip's head stands above its feet along.
 #pragma once
 
 #include <span>
@@ -32,6 +36,13 @@ class FeatureExtractor {
   // The root's forward direction at rest, in the root's frame: (left hip - right
   // hip) x up, which is +Z for CMU and most BVH skeletons.
   const Vec3& rest_forward() const { return rest_forward_; }
+  // The rig's up at rest (+Y for CMU, +Z for a Z-up rig), and whether its rest pose
+  // stands at all: when it does not, each clip's up is measured from its motion.
+  const Vec3& rest_up() const { return rest_up_; }
+  bool rest_stands() const { return rest_stands_; }
+  // The up of a clip on this skeleton: rest_up() if the rest pose stands, else the
+  // world axis along which the clip's neck is, on average, above its feet.
+  Vec3 clip_up(const Clip& clip) const;
 
   // Features of frames [first, first + out.rows()) of the clip into `out`
   // (out.cols() == kFeatureDims). The clip must use this extractor's skeleton.
@@ -52,13 +63,23 @@ class FeatureExtractor {
   FeatureJointMap map_;
   Vec3 rest_forward_ = Vec3::UnitZ();
   Vec3 rest_left_ = Vec3::UnitX();
+  Vec3 rest_up_ = Vec3::UnitY();
+  bool rest_stands_ = true;
   std::vector<int> needed_;        // joints to pose, ascending (parents first)
   std::vector<int> slot_of_joint_; // joint -> slot in the scratch arrays, -1 if unused
 };
 
 // The body-centred frame of one pose: rotation taking world vectors into it, given
-// the root's world rotation.
+// the root's world rotation and the world's up.
 Mat3 body_frame_from_root(const Quat& root_world_rotation, const Vec3& rest_forward,
-                          const Vec3& rest_left);
+                          const Vec3& rest_left, const Vec3& up = Vec3::UnitY());
+// The same from the pose's joint positions: left from the hips (the shoulders when
+// the hips stand on end), `previous_left` when both do.
+Mat3 body_frame_from_positions(const Vec3& left_hip, const Vec3& right_hip,
+                               const Vec3& left_shoulder, const Vec3& right_shoulder,
+                               const Vec3& up, const Vec3& previous_left);
+// The nearest of +-X, +-Y, +-Z when within about 25 degrees of `direction`, else the
+// direction itself, unit length.
+Vec3 snap_to_axis(const Vec3& direction);
 
 }  // namespace ps

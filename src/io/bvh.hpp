@@ -35,8 +35,9 @@ Expected<Clip> parse_bvh(std::string_view text, const std::string& file_name,
                          const ReadOptions& options = {});
 Expected<Clip> read_bvh(const std::filesystem::path& path, const ReadOptions& options = {});
 
-// Metres per unit for a rest pose whose extent is given in file units: whichever of
-// metres, centimetres, millimetres and inches makes the figure closest to 1.7 m tall.
+// Metres per unit for a rest pose whose extent along its longest axis is given in file
+// units: whichever of metres, centimetres, millimetres and inches makes the figure
+// closest to 1.7 m.
 double guess_bvh_unit_m(double rest_height_units);
 
 std::string format_bvh(const Clip& clip);

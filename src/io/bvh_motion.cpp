@@ -51,17 +51,19 @@ Expected<Clip> read_bvh_motion(BvhHeader& header, TextScanner& scan, std::string
     return input_error(file, header.frames_line, 0, "the hierarchy declares no channels");
   }
 
-  // Rest height in file units (raw joints are in file order: parents first).
+  // The rest pose's extent in file units along its longest axis (raw joints are in
+  // file order: parents first): its height for a Y-up or Z-up rig standing at rest,
+  // its arm span or its bones' length for a rig whose rest pose lies along one axis.
   std::vector<Vec3> rest(raw.joints.size());
-  double min_y = INFINITY;
-  double max_y = -INFINITY;
+  Vec3 low = Vec3::Constant(INFINITY);
+  Vec3 high = Vec3::Constant(-INFINITY);
   for (std::size_t i = 0; i < raw.joints.size(); ++i) {
     const RawJoint& joint = raw.joints[i];
     rest[i] = joint.parent < 0 ? joint.offset_m : rest[joint.parent] + joint.offset_m;
-    min_y = std::min(min_y, rest[i].y());
-    max_y = std::max(max_y, rest[i].y());
+    low = low.cwiseMin(rest[i]);
+    high = high.cwiseMax(rest[i]);
   }
-  const double unit = options.bvh_unit_m.value_or(guess_bvh_unit_m(max_y - min_y));
+  const double unit = options.bvh_unit_m.value_or(guess_bvh_unit_m((high - low).maxCoeff()));
   for (RawJoint& joint : raw.joints) joint.offset_m *= unit;
 
   std::vector<int> raw_to_built;

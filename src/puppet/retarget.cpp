@@ -73,10 +73,12 @@ Expected<Retargeter> Retargeter::create(std::shared_ptr<const Skeleton> human,
   Retargeter r;
   r.skeleton_ = human;
   r.map_ = extractor->joint_map();
+  // The rig's own up (+Z for a Z-up rig) and facing direction at rest.
   const Vec3 forward = extractor->rest_forward();
+  const Vec3 up = extractor->rest_up();
   Mat3 torso;  // columns: the puppet's +X (left), +Y (up), +Z (forward) in the rest frame
-  torso.col(0) = Vec3::UnitY().cross(forward);
-  torso.col(1) = Vec3::UnitY();
+  torso.col(0) = up.cross(forward);
+  torso.col(1) = up;
   torso.col(2) = forward;
   r.torso_to_rest_ = Quat(torso).normalized();
 
@@ -128,7 +130,9 @@ Expected<Retargeter> Retargeter::create(std::shared_ptr<const Skeleton> human,
 void Retargeter::pose(const PuppetPose& pose, std::span<Quat> local) const {
   std::fill(local.begin(), local.end(), Quat::Identity());
   const Quat& t = torso_to_rest_;
-  local[0] = (pose.torso.normalized() * t.conjugate()).normalized();
+  // The puppet's world (+Y up, +Z ahead) carried into the rig's (t): a Z-up rig's
+  // take stands along +Z like its clips.
+  local[0] = (t * pose.torso.normalized() * t.conjugate()).normalized();
   const PuppetLimbRotations p = limb_rotations(pose);
   // Puppet rotation R (torso frame) in the rest frame: t R t^-1. The upper joint's
   // parent frame is the root's (the joints between keep their rest pose).

@@ -145,6 +145,7 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
   // limb), which minimises the summed squared feature error of a rigid torso.
   const auto rest = skeleton_->rest_positions_m();
   const Vec3 rest_forward = torso_to_rest_ * Vec3::UnitZ(), rest_left = torso_to_rest_ * Vec3::UnitX();
+  const Vec3 world_up = torso_to_rest_ * Vec3::UnitY();  // the rig's up (pose() keeps it)
   using FJ = FeatureJoint;
   const std::pair<FJ, double> torso_points[] = {
       {FJ::left_shoulder, 3.0}, {FJ::right_shoulder, 3.0}, {FJ::left_hip, 3.0},
@@ -154,7 +155,7 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
     PuppetPose pose;
     Quat root_world = rotations[map_.root];
     if (options.torso == FitOptions::Torso::rigid) {
-      const Mat3 body_R_world = body_frame_from_root(root_world, rest_forward, rest_left);
+      const Mat3 body_R_world = body_frame_from_root(root_world, rest_forward, rest_left, world_up);
       Mat3 m = Mat3::Zero();
       for (const auto& [joint, weight] : torso_points) {
         const int j = map_.joints[static_cast<int>(joint)];
@@ -169,7 +170,8 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
       const Mat3 level = body_frame_from_root(Quat(fitted), rest_forward, rest_left) * fitted;
       root_world = Quat(body_R_world.transpose() * level);
     }
-    pose.torso = (root_world * torso_to_rest_).normalized();
+    // The inverse of pose(): root = t torso t^-1.
+    pose.torso = (torso_to_rest_.conjugate() * root_world * torso_to_rest_).normalized();
     if (f > 0 && pose.torso.dot(take.poses.back().torso) < 0.0) pose.torso.coeffs() *= -1.0;
     const Quat to_torso = pose.torso.conjugate();
     // Segment directions in the torso frame, mirrored for the right side.
