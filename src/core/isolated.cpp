@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <chrono>
 #include <cstring>
 
@@ -25,10 +26,32 @@ bool write_all(int fd, const char* data, std::size_t size) {
   return true;
 }
 
+// GCC 12's AddressSanitizer does not lock its allocator around fork: a child forked
+// while another thread allocates can wait forever on the allocator's lock. Under it,
+// a process with other threads (import's readers) runs the step in-process instead.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kForkNeedsOneThread = true;
+#else
+constexpr bool kForkNeedsOneThread = false;
+#endif
+
+int thread_count() {
+  FILE* status = std::fopen("/proc/self/status", "re");
+  if (status == nullptr) return -1;
+  char line[256];
+  int threads = -1;
+  while (std::fgets(line, sizeof(line), status) != nullptr) {
+    if (std::sscanf(line, "Threads: %d", &threads) == 1) break;
+  }
+  std::fclose(status);
+  return threads;
+}
+
 }  // namespace
 
 Expected<std::string> run_isolated(const std::function<std::string()>& work, const std::string& file,
                                    double timeout_s) {
+  if (kForkNeedsOneThread && thread_count() != 1) return work();
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) {
     return file_error(ErrorKind::io, file, "cannot create a pipe to read it in a child process: {}",
@@ -82,16 +105,16 @@ Expected<std::string> run_isolated(const std::function<std::string()>& work, con
   if (timed_out) {
     return file_error(ErrorKind::bad_input, file, "reading it did not finish within {} s (stopped)", timeout_s);
   }
-  if (WIFSIGNALED(status)) {
+  std::uint64_t size = 0;
+  if (WIFSIGNALED(status) || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || bytes.size() < sizeof(size)) {
+    // Killed by a signal, or (under a sanitizer, which catches the signal) exited.
+    const std::string how = WIFSIGNALED(status) ? ::strsignal(WTERMSIG(status))
+                            : WIFEXITED(status)  ? fmt::format("exit status {}", WEXITSTATUS(status))
+                                                 : std::string("no answer");
     return file_error(ErrorKind::bad_input, file,
                       "the reader crashed on it ({}): the file is malformed in a way the library "
                       "cannot handle",
-                      ::strsignal(WTERMSIG(status)));
-  }
-  std::uint64_t size = 0;
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || bytes.size() < sizeof(size)) {
-    return file_error(ErrorKind::bad_input, file, "the reader's child process ended without an answer (status {})",
-                      WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+                      how);
   }
   std::memcpy(&size, bytes.data(), sizeof(size));
   if (size != bytes.size() - sizeof(size)) {

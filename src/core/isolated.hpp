@@ -15,7 +15,8 @@ namespace ps {
 // them. If the child dies by a signal, exits without answering, or runs past
 // `timeout_s` (then it is killed), the result is a bad_input error about `file`
 // saying so. `work` runs in a copy of this process: it must not rely on other threads
-// (none run in the child) and should only read and compute.
+// (none run in the child) and should only read and compute. Under AddressSanitizer a
+// process with other threads runs `work` in-process (its allocator is not fork-safe).
 Expected<std::string> run_isolated(const std::function<std::string()>& work, const std::string& file,
                                    double timeout_s = 300.0);
 

@@ -13,26 +13,12 @@
 #include "io/motion_file.hpp"
 #include "io/motion_writer.hpp"
 #include "skeleton/kinematics.hpp"
+#include "support/joint_distance.hpp"
 
 #include "cli/cli_with_index.hpp"
 
 namespace ps::test {
 namespace {
-
-// The largest distance between corresponding joints (by name) over all frames.
-double max_joint_distance_m(const Clip& a, const Clip& b) {
-  const ClipPoses pa = forward_kinematics(a);
-  const ClipPoses pb = forward_kinematics(b);
-  double worst = 0;
-  for (int j = 0; j < a.joint_count(); ++j) {
-    const auto k = b.skeleton->find(a.skeleton->joint_name(j));
-    if (!k) return INFINITY;
-    for (int f = 0; f < std::min(a.frames, b.frames); ++f) {
-      worst = std::max(worst, (pa.position(f, j) - pb.position(f, *k)).norm());
-    }
-  }
-  return worst;
-}
 
 class AssimpCli : public CliWithIndex {
  protected:
@@ -102,7 +88,7 @@ TEST_F(AssimpCli, ExportFormatsReadBackWithinOneMillimetre) {
     auto back = read_motion(file);
     ASSERT_TRUE(back) << back.error().describe();
     EXPECT_EQ(back->frames, end - start);
-    EXPECT_LT(max_joint_distance_m(*expected, *back), 1e-3);
+    EXPECT_LT(test::max_joint_distance_m(*expected, *back), 1e-3);
     // Refused without --force, nothing written.
     const CliRun again = run("export --db " + db + " " + id + " --format " + format + " -o " + out.string());
     EXPECT_EQ(again.status, 2) << again.err;

@@ -16,6 +16,7 @@
 #include "io/motion_writer.hpp"
 #include "skeleton/kinematics.hpp"
 #include "support/data.hpp"
+#include "support/joint_distance.hpp"
 
 namespace ps {
 namespace {
@@ -28,24 +29,6 @@ fs::path scratch(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir / name;
-}
-
-// The largest distance between the two clips' joints (matched by name) over all frames.
-double max_joint_distance_m(const Clip& a, const Clip& b) {
-  const ClipPoses pa = forward_kinematics(a);
-  const ClipPoses pb = forward_kinematics(b);
-  double worst = 0;
-  for (int j = 0; j < a.joint_count(); ++j) {
-    const auto k = b.skeleton->find(a.skeleton->joint_name(j));
-    EXPECT_TRUE(k.has_value()) << a.skeleton->joint_name(j);
-    if (!k) continue;
-    for (int f = 0; f < a.frames; ++f) {
-      const double d = (pa.position(f, j) - pb.position(f, *k)).norm();
-      if (d > worst && d > 1e-3) ADD_FAILURE() << a.skeleton->joint_name(j) << " frame " << f << " off by " << d;
-      worst = std::max(worst, d);
-    }
-  }
-  return worst;
 }
 
 class AssimpRoundTrip : public ::testing::TestWithParam<MotionFormat> {};
@@ -73,7 +56,7 @@ TEST_P(AssimpRoundTrip, CmuBvhReadsBackWithinOneMillimetre) {
   EXPECT_NEAR(again->fps, clip->fps, 1e-3 * clip->fps);  // snapped to a whole fps
   EXPECT_EQ(again->joint_count(), clip->joint_count());
   EXPECT_EQ(again->skeleton->joint_name(0), clip->skeleton->joint_name(0));
-  EXPECT_LT(max_joint_distance_m(*clip, *again), 1e-3);
+  EXPECT_LT(test::max_joint_distance_m(*clip, *again), 1e-3);
   if (!HasFailure()) fs::remove_all(out.parent_path());  // kept to look at
 }
 

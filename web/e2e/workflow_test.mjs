@@ -193,6 +193,17 @@ await main(async (failures) => {
   assert.match(await page.locator('#toast').textContent(), new RegExp(`Saved 2 files: ${names.join(', ')}`));
   await shot('3b-saved');
 
+  phase('export formats');
+  // glTF binary: named by the server for its format, and the project's reader takes it.
+  await page.locator('#export-format').selectOption('glb');
+  await page.locator('#export').click();
+  await waitFor(() => window.ps.stats.exported?.length === 5);
+  await page.waitForTimeout(100);
+  const glb = downloads.at(-1);
+  assert.ok(glb.suggestedFilename().endsWith('.glb'), `a glTF export: ${glb.suggestedFilename()}`);
+  assert.equal(framesIn(await saved(glb)), to - from, 'info reads the trimmed glb');
+  await page.locator('#export-format').selectOption('bvh');
+
   phase('errors');
   // A malformed take: the server's message (file and line) as an error, results stale.
   const header = 'time_s,torso_qw,torso_qx,torso_qy,torso_qz,l_shoulder_abd,l_shoulder_flex,l_shoulder_twist,l_elbow_flex,' +

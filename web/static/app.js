@@ -316,7 +316,7 @@ async function choose(hit) {
   $('play-pause').textContent = 'pause';
   $('chosen-label').textContent = `#${hit.rank} ${clipName(hit.clip)} ${seconds(hit.start_frame, hit.fps)}–${seconds(hit.end_frame, hit.fps)} s: ${trialOnly(hit) ? 'trial: ' : ''}${hit.description}`;
   chosenHit = hit;
-  for (const id of ['export', 'trim-in', 'trim-out', 'set-in', 'set-out']) $(id).disabled = false;
+  for (const id of ['export', 'export-format', 'trim-in', 'trim-out', 'set-in', 'set-out']) $(id).disabled = false;
   exporter.reset();
 }
 

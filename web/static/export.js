@@ -53,21 +53,31 @@ export function setupExport({ chosen, selected, feedback, onExported }) {
     setIn(f) { const c = chosen(); if (!c) return; trim.in = Math.max(0, Math.min(f, trim.out - 2)); showTrim(); },
     setOut(f) { const c = chosen(); if (!c) return; trim.out = Math.min(c.frames, Math.max(f, trim.in + 2)); showTrim(); },
     trim: () => ({ ...trim }),
-    // The chosen behaviour's URL with its trim in source frames.
+    // The chosen behaviour's URL with its trim in source frames and the chosen format.
     url() {
       const c = chosen(); if (!c) return null;
-      const base = `/api/behaviors/${c.hit.id}/bvh`;
-      if (trim.in === 0 && trim.out === c.frames) return base;
-      return `${base}?from=${sourceFrame(c.hit, trim.in, c.frames)}&to=${sourceFrame(c.hit, trim.out, c.frames)}`;
+      const params = new URLSearchParams(formatParam());
+      if (trim.in !== 0 || trim.out !== c.frames) {
+        params.set('from', sourceFrame(c.hit, trim.in, c.frames));
+        params.set('to', sourceFrame(c.hit, trim.out, c.frames));
+      }
+      const query = params.toString();
+      return `/api/behaviors/${c.hit.id}/bvh${query ? `?${query}` : ''}`;
     },
+    format: () => $('export-format').value,
   };
+  // BVH needs no parameter (the server's default); fbx and glb do.
+  function formatParam() {
+    const format = $('export-format').value;
+    return format === 'bvh' ? {} : { format };
+  }
   $('trim-in').addEventListener('input', () => api.setIn(Number($('trim-in').value)));
   $('trim-out').addEventListener('input', () => api.setOut(Number($('trim-out').value)));
   $('export').addEventListener('click', async () => {
     const url = api.url();
     if (!url) return;
     try {
-      const file = await download(url, 'behavior.bvh');
+      const file = await download(url, `behavior.${api.format()}`);
       feedback.confirm(`Saved ${file.name} (${(file.bytes / 1024).toFixed(0)} KB) to your downloads`);
       onExported?.([file.name]);
     } catch (e) { feedback.showError(e.message); }
@@ -77,7 +87,11 @@ export function setupExport({ chosen, selected, feedback, onExported }) {
     if (!ids.length) { feedback.showError('Tick "select" on the results to export first.'); return; }
     const names = [];
     try {
-      for (const id of ids) names.push((await download(`/api/behaviors/${id}/bvh`, `behavior-${id}.bvh`)).name);
+      const query = new URLSearchParams(formatParam()).toString();
+      for (const id of ids) {
+        const url = `/api/behaviors/${id}/bvh${query ? `?${query}` : ''}`;
+        names.push((await download(url, `behavior-${id}.${api.format()}`)).name);
+      }
       feedback.confirm(`Saved ${names.length} files: ${names.join(', ')}`);
       onExported?.(names);
     } catch (e) { feedback.showError(`${e.message} (after ${names.length} of ${ids.length} files)`); }
