@@ -173,7 +173,8 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
     // The inverse of pose(): root = t torso t^-1.
     pose.torso = (torso_to_rest_.conjugate() * root_world * torso_to_rest_).normalized();
     if (f > 0 && pose.torso.dot(take.poses.back().torso) < 0.0) pose.torso.coeffs() *= -1.0;
-    const Quat to_torso = pose.torso.conjugate();
+    // World vectors into the torso frame: first out of the rig's world (t^-1).
+    const Quat to_torso = pose.torso.conjugate() * torso_to_rest_.conjugate();
     // Segment directions in the torso frame, mirrored for the right side.
     auto segment = [&](const Limb& limb, bool right, Vec3& upper, Vec3& lower) {
       upper = to_torso * (positions[limb.lower] - positions[limb.upper]);
