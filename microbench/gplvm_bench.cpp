@@ -23,9 +23,11 @@ const std::vector<FeatureMatrix>& small_database() {
     std::vector<FeatureMatrix> out;
     ImportSettings settings;
     for (const auto& path : bench::files("asf-amc", ".amc")) {
-      auto record = build_clip_record(path, settings, 30.0, {});
-      if (!record) continue;
-      for (auto& b : record->behaviors) out.push_back(std::move(b.features));
+      auto records = build_clip_records(path, settings, 30.0, {});
+      if (!records) continue;
+      for (auto& record : *records) {
+        for (auto& b : record.behaviors) out.push_back(std::move(b.features));
+      }
     }
     return out;
   }();

@@ -193,16 +193,6 @@ Expected<ClipRecord> clip_record(const Clip& source, const std::filesystem::path
 
 }  // namespace
 
-Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
-                                       const ImportSettings& settings, double feature_fps,
-                                       const std::map<std::string, std::string>& descriptions) {
-  auto hash = motion_file_hash(file, settings.read, settings.mapping);
-  if (!hash) return hash.take_error();
-  auto clip = read_motion(file, settings.read);
-  if (!clip) return clip.take_error();
-  return clip_record(*clip, file, file.string(), *hash, settings, feature_fps, descriptions);
-}
-
 Expected<std::vector<ClipRecord>> build_clip_records(const std::filesystem::path& file,
                                                      const ImportSettings& settings, double feature_fps,
                                                      const std::map<std::string, std::string>& descriptions) {

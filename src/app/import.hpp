@@ -78,13 +78,9 @@ Expected<std::map<std::string, std::string>> read_descriptions(const std::filesy
 Expected<std::map<std::string, std::string>> parse_descriptions(std::string_view text,
                                                                 const std::string& file_name);
 
-// Per-file work that needs no database: read, segment, resample, model.
-Expected<ClipRecord> build_clip_record(const std::filesystem::path& file,
-                                       const ImportSettings& settings, double feature_fps,
-                                       const std::map<std::string, std::string>& descriptions);
-
-// The same for every clip of the file (read_motion_clips): an FBX, glTF or Collada file
-// with several animations gives one record per animation, stored as "FILE#N".
+// Per-file work that needs no database: read, segment, resample, model; one record per
+// clip of the file (read_motion_clips): an FBX, glTF or Collada file with several
+// animations gives one record per animation, stored as "FILE#N".
 Expected<std::vector<ClipRecord>> build_clip_records(const std::filesystem::path& file,
                                                      const ImportSettings& settings, double feature_fps,
                                                      const std::map<std::string, std::string>& descriptions);

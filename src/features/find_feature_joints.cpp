@@ -194,13 +194,13 @@ std::array<Found, 3> find_limb(const Finder& f, const Skeleton& s, const LimbPar
 }
 
 // The joints whose names are nearest to what a feature joint is called, for the error.
-std::string nearest_names(const Skeleton& s, std::string_view feature, BodyPart part,
+std::string nearest_names(const Finder& f, const Skeleton& s, std::string_view feature, BodyPart part,
                           const std::vector<char>& used) {
   std::vector<std::pair<int, int>> scored;  // (distance, joint)
   const auto& synonyms = body_part_synonyms(part);
   for (int j = 0; j < s.size(); ++j) {
     if (s.is_end_site(j) || used[j]) continue;
-    const JointName name = parse_joint_name(s.joint_name(j));
+    const JointName& name = f.name(j);
     std::string joined;
     for (const auto& w : name.words) joined += w;
     int best = edit_distance(joined, std::string(feature));
@@ -329,7 +329,7 @@ Expected<FeatureJointMap> map_feature_joints(const Skeleton& skeleton, const Joi
   for (int k = 0; k < kFeatureJointCount; ++k) {
     if (found[k].joint || k == index(FeatureJoint::head)) continue;
     missing.push_back(fmt::format("{} (nearest: {})", feature_joint_name(k),
-                                  nearest_names(skeleton, feature_joint_name(k),
+                                  nearest_names(f, skeleton, feature_joint_name(k),
                                                 part_of(static_cast<FeatureJoint>(k)), used)));
   }
   if (!missing.empty()) {

@@ -2,6 +2,7 @@
 // ancestor of the animated nodes), keeps the nodes below it, finds the sampling rate
 // from the key times and samples every channel into the clip's arrays.
 #include <algorithm>
+#include <tuple>
 #include <cmath>
 #include <unordered_map>
 #include <unordered_set>
@@ -106,36 +107,30 @@ Expected<Timing> sampling(std::vector<double> times, const std::string& file) {
 Vec3 to_vec(const aiVector3D& v) { return {v.x, v.y, v.z}; }
 Quat to_quat(const aiQuaternion& q) { return Quat(q.w, q.x, q.y, q.z); }
 
-// Linear interpolation of position keys at time t (seconds), clamped at the ends.
-Vec3 sample_position(const aiNodeAnim& channel, double tps, double t) {
-  const aiVectorKey* keys = channel.mPositionKeys;
-  const unsigned n = channel.mNumPositionKeys;
-  const auto later = std::upper_bound(keys, keys + n, t, [tps](double time, const aiVectorKey& key) {
+// The keys either side of time t (seconds) and how far t lies between them, clamped
+// at the ends (then both keys are the end one).
+template <typename Key>
+std::tuple<const Key*, const Key*, double> bracket(const Key* keys, unsigned n, double tps, double t) {
+  const Key* later = std::upper_bound(keys, keys + n, t, [tps](double time, const Key& key) {
     return time < key.mTime / tps;
   });
-  if (later == keys) return to_vec(keys[0].mValue);
-  if (later == keys + n) return to_vec(keys[n - 1].mValue);
-  const aiVectorKey& a = *(later - 1);
-  const aiVectorKey& b = *later;
-  const double span = (b.mTime - a.mTime) / tps;
-  const double u = span > 0 ? std::clamp((t - a.mTime / tps) / span, 0.0, 1.0) : 0.0;
-  return to_vec(a.mValue) * (1 - u) + to_vec(b.mValue) * u;
+  if (later == keys) return {keys, keys, 0.0};
+  if (later == keys + n) return {keys + n - 1, keys + n - 1, 0.0};
+  const Key* a = later - 1;
+  const double span = (later->mTime - a->mTime) / tps;
+  return {a, later, span > 0 ? std::clamp((t - a->mTime / tps) / span, 0.0, 1.0) : 0.0};
 }
 
-// Slerp of rotation keys at time t (seconds), clamped at the ends.
+// Linear interpolation of position keys.
+Vec3 sample_position(const aiNodeAnim& channel, double tps, double t) {
+  const auto [a, b, u] = bracket(channel.mPositionKeys, channel.mNumPositionKeys, tps, t);
+  return to_vec(a->mValue) * (1 - u) + to_vec(b->mValue) * u;
+}
+
+// Slerp of rotation keys.
 Quat sample_rotation(const aiNodeAnim& channel, double tps, double t) {
-  const aiQuatKey* keys = channel.mRotationKeys;
-  const unsigned n = channel.mNumRotationKeys;
-  const auto later = std::upper_bound(keys, keys + n, t, [tps](double time, const aiQuatKey& key) {
-    return time < key.mTime / tps;
-  });
-  if (later == keys) return to_quat(keys[0].mValue);
-  if (later == keys + n) return to_quat(keys[n - 1].mValue);
-  const aiQuatKey& a = *(later - 1);
-  const aiQuatKey& b = *later;
-  const double span = (b.mTime - a.mTime) / tps;
-  const double u = span > 0 ? std::clamp((t - a.mTime / tps) / span, 0.0, 1.0) : 0.0;
-  return to_quat(a.mValue).normalized().slerp(u, to_quat(b.mValue).normalized());
+  const auto [a, b, u] = bracket(channel.mRotationKeys, channel.mNumRotationKeys, tps, t);
+  return to_quat(a->mValue).normalized().slerp(u, to_quat(b->mValue).normalized());
 }
 
 // A transform as uniform scale, rotation and translation. False when it mirrors or
