@@ -1,5 +1,7 @@
 #include "features/body_features.hpp"
 
+#include <optional>
+
 #include <algorithm>
 #include <cmath>
 
@@ -55,9 +57,35 @@ Mat3 body_frame_from_root(const Quat& root_world_rotation, const Vec3& rest_forw
   return rows_of(up.cross(z), up, z);
 }
 
-Mat3 body_frame_from_positions(const Vec3& left_hip, const Vec3& right_hip,
-                               const Vec3& left_shoulder, const Vec3& right_shoulder,
-                               const Vec3& up, const Vec3& previous_left) {
+std::optional<Mat3> pelvis_basis(const Vec3& root, const Vec3& left_hip, const Vec3& right_hip,
+                                 double up_sign) {
+  const Vec3 hips = left_hip - right_hip;
+  const double width = hips.norm();
+  if (!(width > 1e-9)) return std::nullopt;
+  const Vec3 across = hips / width;
+  Vec3 up = root - 0.5 * (left_hip + right_hip);
+  up -= up.dot(across) * across;
+  if (!(up.norm() > 0.2 * width)) return std::nullopt;
+  up *= up_sign / up.norm();
+  Mat3 basis;
+  basis << across, up, across.cross(up);
+  return basis;
+}
+
+Mat3 body_frame_from_positions(const BodyPoints& p, const PelvisFacing& pelvis, const Vec3& up,
+                               const Vec3& previous_left) {
+  // Facing the pelvis's way, carried by the pelvis's own basis as the root's rotation
+  // carries the rest forward: it keeps its heading when the pelvis rolls or pitches,
+  // where the hips' line alone swings (a dancer's high kick).
+  if (const auto basis = pelvis_basis(p.root, p.left_hip, p.right_hip, pelvis.up_sign)) {
+    const Vec3 ground = along_ground(*basis * pelvis.facing, up);
+    if (ground.norm() > 0.2) {
+      const Vec3 z = ground.normalized();
+      return rows_of(up.cross(z), up, z);
+    }
+  }
+  // No pelvis to speak of (the root on the hips' line), or it faces straight up or
+  // down: the hips' left, then the shoulders', then the previous frame's.
   // A pair stands on end when its ground part is under a quarter of its length.
   auto level = [&](const Vec3& pair, Vec3& out) {
     const Vec3 ground = along_ground(pair, up);
@@ -66,7 +94,7 @@ Mat3 body_frame_from_positions(const Vec3& left_hip, const Vec3& right_hip,
     return true;
   };
   Vec3 x;
-  if (!level(left_hip - right_hip, x) && !level(left_shoulder - right_shoulder, x) &&
+  if (!level(p.left_hip - p.right_hip, x) && !level(p.left_shoulder - p.right_shoulder, x) &&
       !level(previous_left, x)) {
     x = perpendicular(up);
   }
@@ -107,6 +135,19 @@ Expected<FeatureExtractor> FeatureExtractor::create(std::shared_ptr<const Skelet
   } else {
     extractor.rest_left_ = perpendicular(up);
     extractor.rest_forward_ = extractor.rest_left_.cross(up);
+  }
+  // The rest pose's forward in the pelvis's basis, when the rest pose stands and
+  // has a pelvis: the heading the features keep is then the root's, for any bone
+  // axes, up axis or unit. Otherwise the pelvis faces its own way (left x up), its
+  // up taken to be where the root stands from the hips, as on every usual rig.
+  if (extractor.rest_stands_) {
+    const Vec3 root = rest[map->root];
+    const Vec3 height = root - 0.5 * (at(FeatureJoint::left_hip) + at(FeatureJoint::right_hip));
+    extractor.pelvis_.up_sign = height.dot(up) < 0.0 ? -1.0 : 1.0;
+    if (const auto basis = pelvis_basis(root, at(FeatureJoint::left_hip), at(FeatureJoint::right_hip),
+                                        extractor.pelvis_.up_sign)) {
+      extractor.pelvis_.facing = basis->transpose() * extractor.rest_forward_;
+    }
   }
 
   std::vector<char> needed(s.size(), 0);
@@ -182,10 +223,10 @@ void FeatureExtractor::run_frames(const Clip& clip, int first, Eigen::Ref<Featur
         rot[slot] = rot[parent_slot] * local[j];
       }
     }
-    const Mat3 body_R_world = body_frame_from_positions(
-        pos[slot_of(FeatureJoint::left_hip)], pos[slot_of(FeatureJoint::right_hip)],
-        pos[slot_of(FeatureJoint::left_shoulder)], pos[slot_of(FeatureJoint::right_shoulder)], up,
-        previous_left);
+    const BodyPoints points{pos[root_slot], pos[slot_of(FeatureJoint::left_hip)],
+                            pos[slot_of(FeatureJoint::right_hip)], pos[slot_of(FeatureJoint::left_shoulder)],
+                            pos[slot_of(FeatureJoint::right_shoulder)]};
+    const Mat3 body_R_world = body_frame_from_positions(points, pelvis_, up, previous_left);
     previous_left = body_R_world.row(0).transpose();
     const Vec3 origin = pos[root_slot];
     if (roots != nullptr) {

@@ -1,17 +1,20 @@
 // The paper's feature vector (section 4.1): the 14 feature joints' positions in the
 // body-centred frame of each frame, in metres.
 //
-// Body-centred frame: origin at the root (pelvis) joint; +Y the rig's up; +X the
-// character's left, the left hip minus the right hip in the ground plane (the
-// shoulders when the hips stand on end, as when lying on one side); +Z = X x Y its
-// facing direction. Measured from each frame's joint positions, not from the rig's
-// rest pose or bone axes, so that turning or moving the whole clip, or re-expressing
-// the same motion on a rig with another rest pose or other bone axes, leaves the
-// features unchanged. The rig's up is the world axis its rest pose stands along (a
-// Z-up rig's +Z), or, for a rest pose that does not stand (every bone along one
-// axis), the axis the clip's head stands above its feet along.
+// Body-centred frame: origin at the root (pelvis) joint; +Y the rig's up; +Z the
+// pelvis's facing direction in the ground plane; +X = Y x Z the character's left.
+// The facing is the rest pose's forward carried by the pelvis's basis, which each
+// frame's root and hip positions give (the hips' left, then the shoulders', when the
+// pelvis faces straight up or down), so that it keeps the root's heading without
+// reading the root's rotation: turning or moving the whole clip, or re-expressing
+// the same motion on a rig with other bone axes, another up axis or unit, or other
+// arms at rest, leaves the features unchanged. The rig's up is the world axis its
+// rest pose stands along (a Z-up rig's +Z), or, for a rest pose that does not stand
+// (every bone along one axis), the axis the clip's neck stands above its feet
+// along; such a rig's pelvis faces its own way (its left crossed with its up).
 #pragma once
 
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -24,6 +27,16 @@ namespace ps {
 
 // frames x 42, row-major: joint k of frame f at columns 3k..3k+2 (x, y, z).
 using FeatureMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The joints the body-centred frame is measured from, in the world.
+struct BodyPoints {
+  Vec3 root, left_hip, right_hip, left_shoulder, right_shoulder;
+};
+// How a rig's pelvis faces, in the pelvis's basis (see pelvis_basis).
+struct PelvisFacing {
+  Vec3 facing = Vec3::UnitZ();
+  double up_sign = 1.0;  // +1: the root stands above the hips' midpoint
+};
 
 // Computes features for clips of one skeleton. Build once per skeleton (it finds the
 // joints the features need and their ancestors), then run on any number of frames.
@@ -40,6 +53,9 @@ class FeatureExtractor {
   // stands at all: when it does not, each clip's up is measured from its motion.
   const Vec3& rest_up() const { return rest_up_; }
   bool rest_stands() const { return rest_stands_; }
+  // The rest pose's forward in the pelvis's basis, which the features' facing
+  // follows: (0, 0, 1) and the root above the hips when the rest pose does not stand.
+  const PelvisFacing& pelvis_facing() const { return pelvis_; }
   // The up of a clip on this skeleton: rest_up() if the rest pose stands, else the
   // world axis along which the clip's neck is, on average, above its feet.
   Vec3 clip_up(const Clip& clip) const;
@@ -64,6 +80,7 @@ class FeatureExtractor {
   Vec3 rest_forward_ = Vec3::UnitZ();
   Vec3 rest_left_ = Vec3::UnitX();
   Vec3 rest_up_ = Vec3::UnitY();
+  PelvisFacing pelvis_;
   bool rest_stands_ = true;
   std::vector<int> needed_;        // joints to pose, ascending (parents first)
   std::vector<int> slot_of_joint_; // joint -> slot in the scratch arrays, -1 if unused
@@ -73,11 +90,16 @@ class FeatureExtractor {
 // the root's world rotation and the world's up.
 Mat3 body_frame_from_root(const Quat& root_world_rotation, const Vec3& rest_forward,
                           const Vec3& rest_left, const Vec3& up = Vec3::UnitY());
-// The same from the pose's joint positions: left from the hips (the shoulders when
-// the hips stand on end), `previous_left` when both do.
-Mat3 body_frame_from_positions(const Vec3& left_hip, const Vec3& right_hip,
-                               const Vec3& left_shoulder, const Vec3& right_shoulder,
-                               const Vec3& up, const Vec3& previous_left);
+// The pelvis's own basis (columns: the hips' left; up_sign times the root's height
+// above the hips' midpoint, made perpendicular to them; their cross product), or
+// none when the root lies on the hips' line.
+std::optional<Mat3> pelvis_basis(const Vec3& root, const Vec3& left_hip, const Vec3& right_hip,
+                                 double up_sign);
+// The body-centred frame from the pose's joint positions: facing the pelvis's way
+// when the pose has a pelvis that does not face straight up or down; else left from
+// the hips (the shoulders when the hips stand on end), `previous_left` when both do.
+Mat3 body_frame_from_positions(const BodyPoints& points, const PelvisFacing& pelvis, const Vec3& up,
+                               const Vec3& previous_left);
 // The nearest of +-X, +-Y, +-Z when within about 25 degrees of `direction`, else the
 // direction itself, unit length.
 Vec3 snap_to_axis(const Vec3& direction);

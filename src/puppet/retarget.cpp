@@ -73,6 +73,7 @@ Expected<Retargeter> Retargeter::create(std::shared_ptr<const Skeleton> human,
   Retargeter r;
   r.skeleton_ = human;
   r.map_ = extractor->joint_map();
+  r.pelvis_ = extractor->pelvis_facing();
   // The rig's own up (+Z for a Z-up rig) and facing direction at rest.
   const Vec3 forward = extractor->rest_forward();
   const Vec3 up = extractor->rest_up();

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "features/body_features.hpp"
 #include "features/feature_joints.hpp"
 #include "puppet/take_file.hpp"
 #include "skeleton/clip.hpp"
@@ -80,6 +81,7 @@ class Retargeter {
   std::shared_ptr<const Skeleton> skeleton_;
   FeatureJointMap map_;
   Quat torso_to_rest_ = Quat::Identity();
+  PelvisFacing pelvis_;  // FeatureExtractor::pelvis_facing()
   Limb arms_[2], legs_[2];  // [left, right]
 };
 

@@ -144,18 +144,32 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
   // feature joints it carries (a torso error at a shoulder or hip moves its whole
   // limb), which minimises the summed squared feature error of a rigid torso.
   const auto rest = skeleton_->rest_positions_m();
-  const Vec3 rest_forward = torso_to_rest_ * Vec3::UnitZ(), rest_left = torso_to_rest_ * Vec3::UnitX();
+  const Vec3 rest_left = torso_to_rest_ * Vec3::UnitX();
   const Vec3 world_up = torso_to_rest_ * Vec3::UnitY();  // the rig's up (pose() keeps it)
   using FJ = FeatureJoint;
   const std::pair<FJ, double> torso_points[] = {
       {FJ::left_shoulder, 3.0}, {FJ::right_shoulder, 3.0}, {FJ::left_hip, 3.0},
       {FJ::right_hip, 3.0},     {FJ::neck, 1.0},           {FJ::head, 1.0}};
+  // The body-centred frame as FeatureExtractor measures it, so that the take's
+  // heading is the features' and its retargeting lands where the clip's features are.
+  auto at = [&](std::span<const Vec3> points, FJ joint) -> const Vec3& {
+    return points[map_.joints[static_cast<int>(joint)]];
+  };
+  auto body_frame = [&](std::span<const Vec3> p, const Vec3& root, const Vec3& up,
+                        const Vec3& previous_left) {
+    const BodyPoints points{root, at(p, FJ::left_hip), at(p, FJ::right_hip),
+                            at(p, FJ::left_shoulder), at(p, FJ::right_shoulder)};
+    return body_frame_from_positions(points, pelvis_, up, previous_left);
+  };
+  std::vector<Vec3> turned(joints);  // the rest torso under a fitted rotation
+  Vec3 previous_left = rest_left;
   for (int f = 0; f < human.frames; ++f) {
     forward_kinematics(human, f, positions, rotations);
     PuppetPose pose;
     Quat root_world = rotations[map_.root];
     if (options.torso == FitOptions::Torso::rigid) {
-      const Mat3 body_R_world = body_frame_from_root(root_world, rest_forward, rest_left, world_up);
+      const Mat3 body_R_world = body_frame(positions, positions[map_.root], world_up, previous_left);
+      previous_left = body_R_world.row(0).transpose();
       Mat3 m = Mat3::Zero();
       for (const auto& [joint, weight] : torso_points) {
         const int j = map_.joints[static_cast<int>(joint)];
@@ -166,8 +180,13 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
       Mat3 fix = Mat3::Identity();
       fix(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
       const Mat3 fitted = svd.matrixU() * fix * svd.matrixV().transpose();
-      // Its heading would turn the body-centred frame: keep the root's instead.
-      const Mat3 level = body_frame_from_root(Quat(fitted), rest_forward, rest_left) * fitted;
+      // Its heading would turn the body-centred frame: take it out, measured as the
+      // features measure it on the rest torso so turned (in the body frame: +Y up).
+      for (const auto& [joint, weight] : torso_points) {
+        const int j = map_.joints[static_cast<int>(joint)];
+        turned[j] = fitted * (rest[j] - rest[map_.root]);
+      }
+      const Mat3 level = body_frame(turned, Vec3::Zero(), Vec3::UnitY(), Vec3::UnitX()) * fitted;
       root_world = Quat(body_R_world.transpose() * level);
     }
     // The inverse of pose(): root = t torso t^-1.
