@@ -12,6 +12,7 @@ packages=(
   liblbfgspp-dev
   clang libclang-rt-14-dev
   libcpp-httplib-dev nodejs chromium
+  blender xvfb xauth
 )
 
 missing=()

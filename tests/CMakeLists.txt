@@ -97,3 +97,5 @@ if(BASH_PROGRAM AND TARGET puppetsearch)
            "$<TARGET_FILE:puppetsearch>" "${PUPPETSEARCH_DATA_DIR}" "${CMAKE_BINARY_DIR}/demo-steps")
   set_tests_properties(demo_steps PROPERTIES TIMEOUT 300 COST 60)
 endif()
+# The Blender add-on and Blender-written files: tests/blender/CMakeLists.txt.
+add_subdirectory(blender)
