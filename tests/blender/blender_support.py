@@ -32,10 +32,12 @@ def _bvh_importer_opens_on_python_311():
     import_bvh.open = open_without_u
 
 
-def import_bvh(path, name=None):
+def import_bvh(path, name=None, fix_importer=True):
     """Imports a BVH with Blender's own importer, in metres (CMU's files are in
-    centimetres), the scene's rate and range set to the file's. Returns the armature."""
-    _bvh_importer_opens_on_python_311()
+    centimetres), the scene's rate and range set to the file's. Returns the armature.
+    fix_importer=False relies on the add-on's own fix of the importer."""
+    if fix_importer:
+        _bvh_importer_opens_on_python_311()
     bpy.ops.import_anim.bvh(filepath=path, global_scale=0.01, update_scene_fps=True,
                             update_scene_duration=True)
     armature = bpy.context.view_layer.objects.active
