@@ -44,8 +44,12 @@ class PUPPETSEARCH_PT_panel(bpy.types.Panel):
         box.prop(settings, "calibration_path")
         recording = operators.recording_status()
         row = box.row(align=True)
-        row.operator("puppetsearch.record", icon="REC").enabled = False if recording else True
-        row.operator("puppetsearch.stop", icon="SNAP_FACE")
+        start = row.row(align=True)
+        start.enabled = recording is None
+        start.operator("puppetsearch.record", icon="REC")
+        stop = row.row(align=True)
+        stop.enabled = recording is not None
+        stop.operator("puppetsearch.stop", icon="PAUSE")
         if recording:
             box.label(text=recording, icon="REC")
         layout.prop(settings, "top")

@@ -230,24 +230,45 @@ def case_screenshot(args):
     armature = import_bvh(os.path.join(args.data, "bvh-daz", "02", CLIP + ".bvh"), fix_importer=False)
     settings().index_path = db
     out = os.path.join(args.out, "panel.png")
+    if os.path.exists(out):
+        os.remove(out)
     bpy.context.preferences.view.show_splash = False
-    # Blender 3.4 cannot pick a sidebar tab from Python: the sidebar's other panels are
-    # taken away so that the add-on's tab is the one shown.
-    for panel in bpy.types.Panel.__subclasses__():
-        if (getattr(panel, "bl_space_type", "") == "VIEW_3D" and getattr(panel, "bl_region_type", "") == "UI"
-                and getattr(panel, "bl_category", "") != "Puppetsearch" and panel.is_registered):
-            bpy.utils.unregister_class(panel)
+    # Blender 3.4 cannot pick a sidebar tab from Python: the test clicks down the tab
+    # strip (run_blender.sh --window enables event simulation) until the panel draws.
+    panel = sys.modules[ADDON].panel.PUPPETSEARCH_PT_panel
+    drawn = []
+    draw = panel.draw
 
-    def shoot():
+    def draw_and_tell(self, context):
+        drawn.append(True)
+        draw(self, context)
+
+    panel.draw = draw_and_tell
+    clicks = iter(range(20, 400, 25))
+
+    def search():
         try:
             window = bpy.context.window_manager.windows[0]
             area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
-            space = area.spaces.active
-            space.show_region_ui = True
+            area.spaces.active.show_region_ui = True
             with bpy.context.temp_override(window=window, area=area):
-                bpy.context.view_layer.objects.active = armature
                 search_with_action(armature)
-            bpy.app.timers.register(lambda: save(window, area), first_interval=1.0)
+            bpy.app.timers.register(lambda: pick_tab(window, area), first_interval=0.5)
+        except Exception as error:
+            fail(error)
+
+    def pick_tab(window, area):
+        try:
+            if drawn:
+                bpy.app.timers.register(lambda: save(window, area), first_interval=0.5)
+                return None
+            region = next(r for r in area.regions if r.type == "UI")
+            x, y = region.x + region.width - 10, region.y + region.height - next(clicks)
+            for kind, value in (("MOUSEMOVE", "NOTHING"), ("LEFTMOUSE", "PRESS"), ("LEFTMOUSE", "RELEASE")):
+                window.event_simulate(type=kind, value=value, x=x, y=y)
+            return 0.3
+        except StopIteration:
+            fail(AssertionError("the Puppetsearch tab was not found in the sidebar"))
         except Exception as error:
             fail(error)
 
@@ -257,11 +278,11 @@ def case_screenshot(args):
                 bpy.ops.screen.screenshot(filepath=out)
             check(os.path.getsize(out) > 10000, f"{out} is too small to show the panel")
             print(f"screenshot: {out}")
-            bpy.ops.wm.quit_blender()
+            os._exit(0)  # quit_blender would save a recovery file
         except Exception as error:
             fail(error)
 
-    bpy.app.timers.register(shoot, first_interval=1.0)
+    bpy.app.timers.register(search, first_interval=1.0)
 
 
 def fail(error):

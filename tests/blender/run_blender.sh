@@ -29,4 +29,4 @@ if ! command -v xvfb-run >/dev/null; then
 fi
 # Mesa's software OpenGL draws the window; the script quits Blender itself.
 exec timeout --kill-after=5 "$seconds" xvfb-run -a -s "-screen 0 1280x800x24" \
-  "$blender" --factory-startup --python-exit-code 1 --python "$script" -- "$@"
+  "$blender" --factory-startup --enable-event-simulate --python-exit-code 1 --python "$script" -- "$@"
