@@ -24,6 +24,10 @@ option(PUPPETSEARCH_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 set(PUPPETSEARCH_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/mocap" CACHE PATH
     "Folder with the real CMU motion capture data used by tests and benchmarks")
 
+# The Python module (python/) links the project's static libraries into a shared
+# object, so they are built position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 include(cmake/Warnings.cmake)
 include(cmake/Simd.cmake)
 if(PUPPETSEARCH_SANITIZE)
@@ -65,6 +69,8 @@ add_subdirectory(src/server)
 add_subdirectory(web)
 add_subdirectory(src/cli)
 add_subdirectory(firmware)
+# The Python module, when Python 3's headers and pybind11 are found (python/CMakeLists.txt).
+add_subdirectory(python)
 
 if(PUPPETSEARCH_TESTS)
   enable_testing()

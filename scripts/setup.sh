@@ -12,6 +12,7 @@ packages=(
   liblbfgspp-dev
   clang libclang-rt-14-dev
   libcpp-httplib-dev nodejs chromium
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 missing=()
