@@ -69,13 +69,14 @@ add_subdirectory(src/server)
 add_subdirectory(web)
 add_subdirectory(src/cli)
 add_subdirectory(firmware)
-# The Python module, when Python 3's headers and pybind11 are found (python/CMakeLists.txt).
-add_subdirectory(python)
 
 if(PUPPETSEARCH_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The Python module, when Python 3's headers and pybind11 are found, and its tests
+# (python/CMakeLists.txt; after enable_testing).
+add_subdirectory(python)
 if(PUPPETSEARCH_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)

@@ -11,7 +11,8 @@
 namespace ps::python {
 
 py::object to_python(const nlohmann::json& value) {
-  static py::object loads = py::module_::import("json").attr("loads");
+  // Never released: a static py::object would be destroyed after the interpreter.
+  static const py::handle loads = py::object(py::module_::import("json").attr("loads")).release();
   return loads(value.dump());
 }
 
@@ -66,7 +67,7 @@ Take take_from_arrays(const DoubleArray& times, const DoubleArray& quaternions, 
     take.times_s.push_back(t(i));
     take.poses.push_back(pose);
   }
-  check(validate_take(take));
+  if (auto valid = validate_take(take); !valid) raise(with_context(valid.take_error(), "", source));
   return take;
 }
 

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include "app/query_settings.hpp"
 #include "features/feature_joints.hpp"
