@@ -55,9 +55,11 @@ def show_results(context, hits):
         item.start_s = hit["start_frame"] / hit["fps"]
         item.end_s = hit["end_frame"] / hit["fps"]
         item.description = hit.get("description", "")
-        item.quality = f"{hit['quality']}%" if "quality" in hit else f"{hit['distance']:.3g}"
-    settings.status = f"{len(hits)} matches" if hits else "no matches"
+        item.quality = f"{hit['quality']}%" if "quality" in hit else f"distance {hit['distance']:.3g}"
+    summary = f"{len(hits)} matches" if hits else "no matches"
+    settings.status = summary
     settings.result_index = 0 if hits else -1  # previews the best match
+    return summary
 
 
 def _active_armature(context):
@@ -85,8 +87,8 @@ class PUPPETSEARCH_OT_search_action(_Action):
         hits = index.query_positions(positions, names, parents, rig.scene_fps(scene), up="z",
                                      end_sites=end_sites, mapping=_bone_map(settings), top=settings.top,
                                      source=armature.name)
-        show_results(context, hits)
-        self.report({"INFO"}, f"{armature.name}, frames {frames.start}-{frames.stop - 1}: {settings.status}")
+        summary = show_results(context, hits)
+        self.report({"INFO"}, f"{armature.name}, frames {frames.start}-{frames.stop - 1}: {summary}")
         return {"FINISHED"}
 
 
@@ -99,8 +101,7 @@ class PUPPETSEARCH_OT_search_take(_Action):
         settings = settings_of(context)
         index = backend.open_index(context, settings.index_path)
         hits = index.query_take(_path(settings.take_path, "a take file"), top=settings.top)
-        show_results(context, hits)
-        self.report({"INFO"}, settings.status)
+        self.report({"INFO"}, show_results(context, hits))
         return {"FINISHED"}
 
 
@@ -155,8 +156,8 @@ class PUPPETSEARCH_OT_stop(_Action):
         index = backend.open_index(context, settings.index_path)
         hits = index.query_take_arrays(take["times"], take["quaternions"], take["angles"], top=settings.top,
                                        source="the puppet")
-        show_results(context, hits)
-        self.report({"INFO"}, f"{len(take['times'])} samples: {settings.status}")
+        summary = show_results(context, hits)
+        self.report({"INFO"}, f"{len(take['times'])} samples: {summary}")
         return {"FINISHED"}
 
 
@@ -198,12 +199,23 @@ def show_preview(context):
     scene = context.scene
     points = positions / rig.metres_per_unit(scene)
     root = points[0, found.get("root", 0)].copy()
-    active = context.active_object
-    at = active.matrix_world.translation if active is not None and active.type == "ARMATURE" else (0.0, 0.0, 0.0)
+    at = _standing_place(context.active_object)
     points[..., 0] += at[0] - root[0]
     points[..., 1] += at[1] - root[1]
     preview.show(context, result.stem, names, points, scene.frame_start)
     settings.status = f"previewing {result.stem} {result.start_s:.2f}-{result.end_s:.2f} s"
+
+
+def _standing_place(obj):
+    """Where an armature stands: its root bone's rest head in the world (where Apply
+    starts a behaviour), else the object's origin; the world's origin for no armature."""
+    if obj is None or obj.type != "ARMATURE":
+        return (0.0, 0.0, 0.0)
+    names, parents, _, bones = rig.skeleton(obj)
+    found = mapping.find_feature_joints(names[:len(bones)], parents[:len(bones)])
+    if "root" in found:
+        return obj.matrix_world @ bones[found["root"]].head_local
+    return obj.matrix_world.translation
 
 
 def preview_selected(context):

@@ -56,6 +56,14 @@ class PUPPETSEARCH_PT_panel(bpy.types.Panel):
 
         layout.label(text="Rank, clip, time, description, match")
         layout.template_list("PUPPETSEARCH_UL_results", "", settings, "results", settings, "result_index", rows=5)
+        if 0 <= settings.result_index < len(settings.results):
+            # The selected match in full, for a sidebar too narrow for the list's columns.
+            item = settings.results[settings.result_index]
+            column = layout.box().column(align=True)
+            column.label(text=f"{item.rank}. {item.stem}, frames {item.start_frame}-{item.end_frame}")
+            column.label(text=f"{item.start_s:.2f}-{item.end_s:.2f} s")
+            column.label(text=item.description or "no description")
+            column.label(text=f"match: {item.quality}")
         row = layout.row(align=True)
         row.operator("puppetsearch.preview", icon="HIDE_OFF")
         row.operator("puppetsearch.clear_preview", text="", icon="X")

@@ -17,30 +17,36 @@ set_tests_properties(blender_fbx_collada PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 
 # The add-on (blender/puppetsearch_blender), installed from its zip into each test's own
 # Blender user folder, with this build's Python module. Under the sanitizer build the
 # module is ASan-instrumented and Blender is not: the runtime is preloaded and
-# Blender's own leaks are not this project's.
-if(NOT TARGET ps_python)
-  return()
-endif()
-set(addon_env "PUPPETSEARCH_PYTHON_DIR=$<TARGET_FILE_DIR:ps_python>")
-if(PUPPETSEARCH_SANITIZE)
-  execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
-                  OUTPUT_VARIABLE blender_asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
-  list(APPEND addon_env "LD_PRELOAD=${blender_asan_runtime}" "ASAN_OPTIONS=detect_leaks=0")
-endif()
-# action: search with an imported BVH's action; apply: onto a renamed, re-rested rig;
-# puppet: record from the emulated puppet on a pseudo-terminal.
-foreach(case action apply puppet)
-  add_test(NAME blender_addon_${case}
-           COMMAND "${BASH_PROGRAM}" "${blender_runner}" 90 "${CMAKE_CURRENT_SOURCE_DIR}/addon_test.py"
-                   --case ${case} --cli "$<TARGET_FILE:puppetsearch>" --data "${PUPPETSEARCH_DATA_DIR}/cmu"
-                   --source "${PROJECT_SOURCE_DIR}" --out "${blender_out}/addon_${case}")
-  set_tests_properties(blender_addon_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 COST 10
-                       ENVIRONMENT "${addon_env};BLENDER_USER_SCRIPTS=${blender_out}/addon_${case}/user/scripts;BLENDER_USER_CONFIG=${blender_out}/addon_${case}/user/config")
-endforeach()
-# The panel in a real Blender window under Xvfb: blender-tests/panel/panel.png.
-add_test(NAME blender_addon_panel_screenshot
-         COMMAND "${BASH_PROGRAM}" "${blender_runner}" --window 90 "${CMAKE_CURRENT_SOURCE_DIR}/addon_test.py"
-                 --case screenshot --cli "$<TARGET_FILE:puppetsearch>" --data "${PUPPETSEARCH_DATA_DIR}/cmu"
-                 --source "${PROJECT_SOURCE_DIR}" --out "${blender_out}/panel")
-set_tests_properties(blender_addon_panel_screenshot PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 COST 10
-                     ENVIRONMENT "${addon_env};BLENDER_USER_SCRIPTS=${blender_out}/panel/user/scripts;BLENDER_USER_CONFIG=${blender_out}/panel/user/config")
+# Blender's own leaks are not this project's. The module's target is defined after
+# tests/ (python/ comes last), so these are added once the whole project is read.
+function(puppetsearch_blender_addon_tests here runner out)
+  if(NOT TARGET ps_python)
+    return()
+  endif()
+  set(addon_env "PUPPETSEARCH_PYTHON_DIR=$<TARGET_FILE_DIR:ps_python>")
+  if(PUPPETSEARCH_SANITIZE)
+    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
+                    OUTPUT_VARIABLE blender_asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND addon_env "LD_PRELOAD=${blender_asan_runtime}" "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  # action: search with an imported BVH's action; apply: onto a renamed, re-rested rig;
+  # puppet: record from the emulated puppet on a pseudo-terminal.
+  foreach(case action apply puppet)
+    add_test(NAME blender_addon_${case}
+             COMMAND "${BASH_PROGRAM}" "${runner}" 90 "${here}/addon_test.py"
+                     --case ${case} --cli "$<TARGET_FILE:puppetsearch>" --data "${PUPPETSEARCH_DATA_DIR}/cmu"
+                     --source "${PROJECT_SOURCE_DIR}" --out "${out}/addon_${case}")
+    set_tests_properties(blender_addon_${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 COST 10
+                         ENVIRONMENT "${addon_env};BLENDER_USER_SCRIPTS=${out}/addon_${case}/user/scripts;BLENDER_USER_CONFIG=${out}/addon_${case}/user/config")
+  endforeach()
+  # The panel in a real Blender window under Xvfb: blender-tests/panel/panel.png.
+  add_test(NAME blender_addon_panel_screenshot
+           COMMAND "${BASH_PROGRAM}" "${runner}" --window 90 "${here}/addon_test.py"
+                   --case screenshot --cli "$<TARGET_FILE:puppetsearch>" --data "${PUPPETSEARCH_DATA_DIR}/cmu"
+                   --source "${PROJECT_SOURCE_DIR}" --out "${out}/panel")
+  set_tests_properties(blender_addon_panel_screenshot PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120 COST 10
+                       ENVIRONMENT "${addon_env};BLENDER_USER_SCRIPTS=${out}/panel/user/scripts;BLENDER_USER_CONFIG=${out}/panel/user/config")
+endfunction()
+cmake_language(EVAL CODE "
+  cmake_language(DEFER DIRECTORY [[${PROJECT_SOURCE_DIR}]] CALL puppetsearch_blender_addon_tests
+                 [[${CMAKE_CURRENT_SOURCE_DIR}]] [[${blender_runner}]] [[${blender_out}]])")

@@ -259,10 +259,10 @@ def case_screenshot(args):
 
     def pick_tab(window, area):
         try:
+            region = next(r for r in area.regions if r.type == "UI")
             if drawn:
                 bpy.app.timers.register(lambda: save(window, area), first_interval=0.5)
                 return None
-            region = next(r for r in area.regions if r.type == "UI")
             x, y = region.x + region.width - 10, region.y + region.height - next(clicks)
             for kind, value in (("MOUSEMOVE", "NOTHING"), ("LEFTMOUSE", "PRESS"), ("LEFTMOUSE", "RELEASE")):
                 window.event_simulate(type=kind, value=value, x=x, y=y)
