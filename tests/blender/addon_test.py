@@ -114,7 +114,13 @@ def case_action(args):
           f"{len(collection.objects)} preview objects for {len(shown['joint_names'])} joints")
     # A take file that is not one is refused with the program's message.
     settings().take_path = os.path.join(args.data, "bvh-daz", "02", CLIP + ".bvh")
-    expect_error(bpy.ops.puppetsearch.search_take, CLIP + ".bvh")
+    expect_error(bpy.ops.puppetsearch.search_take, CLIP + ".bvh:1:1")
+    # So is a bone map that is not JSON, with its line and column.
+    bad_map = os.path.join(args.out, "bones.json")
+    with open(bad_map, "w") as f:
+        f.write('{"left_hand":\n  LeftWrist}\n')
+    settings().bone_map_path = bad_map
+    expect_error(bpy.ops.puppetsearch.search_action, "bones.json:2:3", "not JSON")
 
 
 def mixamo_rig(path):
@@ -190,9 +196,21 @@ def case_apply(args):
     check(errors[worst] < 0.02, f"{worst} is {errors[worst] * 100:.1f} cm off the behaviour")
 
 
+def jumping_jacks_rank():
+    """As tests/cli/sample_take_cli_test.cpp: the best rank of a behaviour of 14_06
+    overlapping the sample take's source frames (40 to 448)."""
+    return next((rank for rank, clip, start, end in results()
+                 if clip == "14_06.amc" and start < 448 and end > 40), None)
+
+
 def case_puppet(args):
     db = make_index(args, "asf-amc/14/14_06.amc", "bvh-daz/02")
     take = os.path.join(args.source, "examples", "jumping-jacks.take.csv")
+    # The sample take as a file first.
+    settings().index_path, settings().take_path = db, take
+    check(bpy.ops.puppetsearch.search_take() == {"FINISHED"}, "search_take did not finish")
+    print(f"search with the sample take: {results()[:5]}")
+    check((jumping_jacks_rank() or 99) <= 3, f"14_06's jumping jacks are not in the top 3: {results()}")
     calibration = os.path.join(args.source, "tests", "device", "data", "calibration_v1.json")
     link = os.path.join(args.out, "puppet.tty")
     if os.path.lexists(link):
@@ -218,11 +236,7 @@ def case_puppet(args):
         emulator.terminate()
         emulator.wait(5)
         log.close()
-    # As tests/cli/sample_take_cli_test.cpp: a behaviour of 14_06 overlapping the take's
-    # source frames (40 to 448) in the top 3.
-    best = next((rank for rank, clip, start, end in results()
-                 if clip == "14_06.amc" and start < 448 and end > 40), None)
-    check(best is not None and best <= 3, f"14_06's jumping jacks are not in the top 3: {results()}")
+    check((jumping_jacks_rank() or 99) <= 3, f"14_06's jumping jacks are not in the top 3: {results()}")
 
 
 def case_screenshot(args):
