@@ -11,7 +11,8 @@ _recorder = None  # the puppet's recording session while one runs
 
 
 class _Action(bpy.types.Operator):
-    bl_options = {"REGISTER"}
+    # Searches make the preview's objects and Apply an action: one undo step each.
+    bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
         try:
@@ -123,6 +124,7 @@ class PUPPETSEARCH_OT_record(_Action):
     """Connect to the puppet and start recording a performance"""
     bl_idname = "puppetsearch.record"
     bl_label = "Record"
+    bl_options = {"REGISTER"}
 
     def run(self, context):
         global _recorder
@@ -255,7 +257,6 @@ class PUPPETSEARCH_OT_apply(_Action):
     action is kept)"""
     bl_idname = "puppetsearch.apply"
     bl_label = "Apply to My Rig"
-    bl_options = {"REGISTER", "UNDO"}
 
     def run(self, context):
         result = _selected_result(context)
