@@ -50,8 +50,9 @@ def install_addon(args):
     installed = bpy.utils.user_resource("SCRIPTS", path="addons")
     check(os.path.dirname(addon.__file__).startswith(installed),
           f"the add-on runs from {addon.__file__}, not the installed copy in {installed}")
+    # The module is found through the preferences alone.
     prefs = bpy.context.preferences.addons[ADDON].preferences
-    prefs.module_dir = os.environ["PUPPETSEARCH_PYTHON_DIR"]
+    prefs.module_dir = os.environ.pop("PUPPETSEARCH_PYTHON_DIR")
     return addon
 
 
