@@ -157,6 +157,8 @@ def case_apply(args):
     settings().index_path = db
     search_with_action(source)
     rig = mixamo_rig(path)
+    turned = math.degrees(rig.data.bones["mixamorig:LeftArm"].vector.angle(source.data.bones["lShldr"].vector))
+    check(abs(turned - 40) < 1, f"the rig's rest pose is not the A-pose asked for ({turned:.1f} degrees)")
     former = rig.animation_data.action
     scene = bpy.context.scene
     scene.render.fps, scene.render.fps_base = 30, 1.0
