@@ -16,9 +16,10 @@ set_tests_properties(blender_fbx_collada PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 
 
 # The add-on (blender/puppetsearch_blender), installed from its zip into each test's own
 # Blender user folder, with this build's Python module. Under the sanitizer build the
-# module is ASan-instrumented and Blender is not: the runtime is preloaded and
-# Blender's own leaks are not this project's. The module's target is defined after
-# tests/ (python/ comes last), so these are added once the whole project is read.
+# module is ASan-instrumented and Blender is not: run_blender.sh preloads the runtime
+# into Blender alone, and Blender's own leaks are not this project's. The module's target
+# is defined after tests/ (python/ comes last), so these are added once the whole
+# project is read.
 function(puppetsearch_blender_addon_tests here runner out)
   if(NOT TARGET ps_python)
     return()
@@ -27,7 +28,7 @@ function(puppetsearch_blender_addon_tests here runner out)
   if(PUPPETSEARCH_SANITIZE)
     execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
                     OUTPUT_VARIABLE blender_asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND addon_env "LD_PRELOAD=${blender_asan_runtime}" "ASAN_OPTIONS=detect_leaks=0")
+    list(APPEND addon_env "PUPPETSEARCH_BLENDER_PRELOAD=${blender_asan_runtime}" "ASAN_OPTIONS=detect_leaks=0")
   endif()
   # action: search with an imported BVH's action; apply: onto a renamed, re-rested rig;
   # puppet: record from the emulated puppet on a pseudo-terminal.

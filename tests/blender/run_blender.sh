@@ -19,8 +19,14 @@ if [ -z "$blender" ]; then
   echo "SKIPPED: blender is not installed (scripts/setup.sh installs Debian's blender)"
   exit 77
 fi
+# Under the sanitizer build the module needs the ASan runtime loaded into Blender (and
+# only Blender: not Xvfb).
+run=("$blender")
+if [ -n "${PUPPETSEARCH_BLENDER_PRELOAD:-}" ]; then
+  run=(env "LD_PRELOAD=$PUPPETSEARCH_BLENDER_PRELOAD" "$blender")
+fi
 if [ "$window" = 0 ]; then
-  exec timeout --kill-after=5 "$seconds" "$blender" -b --factory-startup --python-exit-code 1 \
+  exec timeout --kill-after=5 "$seconds" "${run[@]}" -b --factory-startup --python-exit-code 1 \
     --python "$script" -- "$@"
 fi
 if ! command -v xvfb-run >/dev/null; then
@@ -29,4 +35,4 @@ if ! command -v xvfb-run >/dev/null; then
 fi
 # Mesa's software OpenGL draws the window; the script quits Blender itself.
 exec timeout --kill-after=5 "$seconds" xvfb-run -a -s "-screen 0 1280x800x24" \
-  "$blender" --factory-startup --enable-event-simulate --python-exit-code 1 --python "$script" -- "$@"
+  "${run[@]}" --factory-startup --enable-event-simulate --python-exit-code 1 --python "$script" -- "$@"
