@@ -24,6 +24,10 @@ option(PUPPETSEARCH_FUZZ "Build the libFuzzer targets (clang only)" OFF)
 set(PUPPETSEARCH_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/mocap" CACHE PATH
     "Folder with the real CMU motion capture data used by tests and benchmarks")
 
+# The Python module (python/) links the project's static libraries into a shared
+# object, so they are built position-independent.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
 include(cmake/Warnings.cmake)
 include(cmake/Simd.cmake)
 if(PUPPETSEARCH_SANITIZE)
@@ -70,6 +74,9 @@ if(PUPPETSEARCH_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+# The Python module, when Python 3's headers and pybind11 are found, and its tests
+# (python/CMakeLists.txt; after enable_testing).
+add_subdirectory(python)
 if(PUPPETSEARCH_BENCH)
   find_package(benchmark QUIET)
   if(benchmark_FOUND)
