@@ -38,10 +38,14 @@ if(PUPPETSEARCH_TESTS AND TARGET puppetsearch)
       "PUPPETSEARCH_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   if(PUPPETSEARCH_SANITIZE)
     # The interpreter is not instrumented: the ASan runtime must be loaded before it,
-    # and its own allocations are not this project's leaks. UBSan stays on.
+    # and libstdc++ with it (ASan finds the real __cxa_throw at start-up, before the
+    # module would load it); the interpreter's own allocations are not this
+    # project's leaks. UBSan stays on.
     execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
                     OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND python_test_env "LD_PRELOAD=${asan_runtime}" "ASAN_OPTIONS=detect_leaks=0"
+    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libstdc++.so
+                    OUTPUT_VARIABLE cxx_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    list(APPEND python_test_env "LD_PRELOAD=${asan_runtime}:${cxx_runtime}" "ASAN_OPTIONS=detect_leaks=0"
          "PUPPETSEARCH_SANITIZED=1")
   endif()
   add_test(NAME python_module
