@@ -82,6 +82,9 @@ Expected<Timing> sampling(std::vector<double> times, const std::string& file) {
   if (times.size() >= 2) {
     double step = INFINITY;
     for (std::size_t i = 1; i < times.size(); ++i) step = std::min(step, times[i] - times[i - 1]);
+    // The span over its whole number of steps: a float key time's rounding (Blender's
+    // Collada writes 120 fps as 8.3327 ms steps) must not add up along the keys.
+    if (const double steps = std::round(duration / step); steps >= 1.0) step = duration / steps;
     const bool uniform = std::all_of(times.begin(), times.end(), [&](double t) {
       const double k = (t - timing.start_s) / step;
       return std::abs(k - std::round(k)) < 0.02;

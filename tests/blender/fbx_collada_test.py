@@ -69,11 +69,11 @@ def main():
     frames = range(bpy.context.scene.frame_start, bpy.context.scene.frame_end)
     names = [bvh_mapping[j] for j in FEATURE_JOINTS + ["root"]]
     want = world_heads(original, names, frames)
-    for path, step in ((fbx, 1), (dae, 4)):
+    for path, step in ((fbx, 1), (dae, 1)):
         back = os.path.join(args.out, os.path.basename(path) + ".bvh")
         run([args.cli, "convert", path, back])
         read = import_bvh(back, "read_" + os.path.splitext(path)[1][1:])
-        # Collada's 30 fps (see docs/formats.md) is every 4th of the BVH's 120.
+        # Both at the BVH's 120 fps (Collada's float key times: docs/formats.md).
         got_frames = range(1, 1 + len(frames) // step)
         bones = {n: next(b.name for b in read.pose.bones if b.name.endswith(n)) for n in names}
         got = world_heads(read, [bones[n] for n in names], got_frames)
