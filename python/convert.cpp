@@ -104,6 +104,11 @@ py::dict motion_dict(const Clip& clip) {
     }
     up = up_axis(clip);
   }
+  py::array_t<float> rest({joints, py::ssize_t{3}});
+  const auto rest_m = s.rest_positions_m();
+  for (py::ssize_t j = 0; j < joints; ++j) {
+    for (int c = 0; c < 3; ++c) rest.mutable_at(j, c) = static_cast<float>(rest_m[static_cast<std::size_t>(j)][c]);
+  }
   py::list names, parents, end_sites;
   for (int j = 0; j < s.size(); ++j) {
     names.append(s.joint_name(j));
@@ -116,6 +121,7 @@ py::dict motion_dict(const Clip& clip) {
   out["end_sites"] = end_sites;
   out["fps"] = clip.fps;
   out["positions"] = positions;
+  out["rest"] = rest;
   out["format"] = clip.format;
   out["source"] = clip.source;
   out["up"] = up ? py::object(py::str(*up)) : py::object(py::none());

@@ -118,8 +118,8 @@ class PyIndex {
 
   py::object query_positions(const DoubleArray& positions, const std::vector<std::string>& names,
                              const std::vector<int>& parents, double fps, const std::string& up,
-                             const py::object& end_sites, const py::object& mapping, const std::string& source,
-                             const py::kwargs& kwargs) {
+                             const py::object& end_sites, const py::object& mapping, const py::object& rest,
+                             const std::string& source, const py::kwargs& kwargs) {
     const QuerySettings settings = query_settings(kwargs);
     JointPositions rig;
     rig.names = names;
@@ -133,6 +133,14 @@ class PyIndex {
         positions.shape(2) != 3) {
       raise(file_error(ErrorKind::usage, source, "positions must have shape (frames, {}, 3) for {} joint names",
                        names.size(), names.size()));
+    }
+    if (!rest.is_none()) {
+      const auto pose = py::cast<DoubleArray>(rest);
+      if (pose.ndim() != 2 || pose.shape(0) != static_cast<py::ssize_t>(names.size()) || pose.shape(1) != 3) {
+        raise(file_error(ErrorKind::usage, source, "rest must have shape ({}, 3) for {} joint names", names.size(),
+                         names.size()));
+      }
+      for (py::ssize_t j = 0; j < pose.shape(0); ++j) rig.rest_m.emplace_back(pose.at(j, 0), pose.at(j, 1), pose.at(j, 2));
     }
     rig.frames = static_cast<int>(positions.shape(0));
     const double* data = positions.data();
@@ -259,8 +267,10 @@ void register_index(py::module_& m) {
            py::kw_only(), "asf"_a = py::none(), "bvh_unit"_a = py::none(), "animation"_a = py::none(),
            "mapping"_a = py::none(), "A motion clip (frames [start, end)) against the index.")
       .def("query_positions", &PyIndex::query_positions, "positions"_a, "joint_names"_a, "parents"_a, "fps"_a,
-           py::kw_only(), "up"_a = "y", "end_sites"_a = py::none(), "mapping"_a = py::none(),
-           "source"_a = "<positions>", "Joint world positions of any rig against the index.")
+           py::kw_only(), "up"_a = "y", "end_sites"_a = py::none(), "mapping"_a = py::none(), "rest"_a = py::none(),
+           "source"_a = "<positions>",
+           "Joint world positions of any rig against the index; `rest` (joints x 3), the rig's rest pose, "
+           "tells which way its pelvis faces.")
       .def("export", &PyIndex::export_behavior, "behavior_id"_a, "out_path"_a, "format"_a = py::none(),
            py::kw_only(), "overwrite"_a = false, "Writes a behaviour as BVH, FBX, glTF or glb; returns the path.")
       .def("preview", &PyIndex::preview, "behavior_id"_a, "A behaviour's joints and world positions.")

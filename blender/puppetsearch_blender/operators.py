@@ -87,7 +87,7 @@ class PUPPETSEARCH_OT_search_action(_Action):
         positions, names, parents, end_sites = rig.sample_positions(context, armature, frames)
         hits = index.query_positions(positions, names, parents, rig.scene_fps(scene), up="z",
                                      end_sites=end_sites, mapping=_bone_map(settings), top=settings.top,
-                                     source=armature.name)
+                                     rest=rig.rest_positions(context, armature), source=armature.name)
         summary = show_results(context, hits)
         self.report({"INFO"}, f"{armature.name}, frames {frames.start}-{frames.stop - 1}: {summary}")
         return {"FINISHED"}

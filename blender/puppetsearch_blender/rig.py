@@ -59,6 +59,16 @@ def sample_positions(context, armature, frames):
     return positions, names, parents, end_sites
 
 
+def rest_positions(context, armature):
+    """The armature's rest pose as world positions (joints, 3) in metres, Z up, of
+    skeleton()'s joints: which way the rig faces at rest."""
+    names, parents, end_sites, bones = skeleton(armature)
+    world = armature.matrix_world
+    leaves = [b for b in bones if not b.children]
+    row = [world @ b.head_local for b in bones] + [world @ b.tail_local for b in leaves]
+    return np.array([tuple(p) for p in row]) * metres_per_unit(context.scene)
+
+
 def scene_fps(scene):
     return scene.render.fps / scene.render.fps_base
 

@@ -24,6 +24,10 @@ struct JointPositions {
   int frames = 0;
   double fps = 30.0;
   std::vector<Vec3> positions_m; // frames x joints, row-major by frame, world metres
+  // The rig's rest pose (joints, world metres; empty: unknown), for which way its
+  // pelvis faces: without it the pelvis faces its own way (left x up), which differs
+  // from the rest forward of a rig whose pelvis leans at rest (CMU's ASF).
+  std::vector<Vec3> rest_m;
   std::string source;            // for messages
 
   int joints() const { return static_cast<int>(names.size()); }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <numeric>
 
 #include "features/positions_features.hpp"
@@ -83,7 +84,23 @@ TEST(PositionsFeatures, EqualTheExtractorsAtTheIndexRateInAnyJointOrder) {
   EXPECT_EQ(rig->frames, resampled->frames);
   auto got = positions_features(*rig, Vec3::UnitY());
   ASSERT_TRUE(got) << got.error().describe();
-  EXPECT_LT(largest_difference(*got, expected), 1e-3f);
+  // Without a rest pose the pelvis faces its own way (its left crossed with the
+  // root's height above the hips), where the extractor follows the rest pose's
+  // forward; CMU's ASF pelvis leans at rest, so the heading turns while it rolls.
+  ASSERT_EQ(got->rows(), expected.rows());
+  const Eigen::ArrayXf frame_error = (*got - expected).cwiseAbs().rowwise().maxCoeff().array();
+  std::vector<float> sorted(frame_error.data(), frame_error.data() + frame_error.size());
+  std::sort(sorted.begin(), sorted.end());
+  std::printf("[ positions ] 14_06 with no rest pose, per frame: median %.1f mm, 95%% %.1f mm, worst %.1f mm\n",
+              1000.0 * sorted[sorted.size() / 2], 1000.0 * sorted[sorted.size() * 95 / 100],
+              1000.0 * sorted.back());
+  EXPECT_GT(sorted.back(), 1e-3f);  // the difference is real, and the rest pose removes it:
+  JointPositions with_rest = *rig;
+  const auto rest = clip.skeleton->rest_positions_m();
+  for (const int j : order) with_rest.rest_m.push_back(rest[static_cast<std::size_t>(j)]);
+  auto same = positions_features(with_rest, Vec3::UnitY());
+  ASSERT_TRUE(same) << same.error().describe();
+  EXPECT_LT(largest_difference(*same, expected), 1e-3f);
 }
 
 TEST(PositionsFeatures, ARigWithSeveralRootsGetsACommonOne) {

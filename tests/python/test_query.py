@@ -65,6 +65,23 @@ def test_joint_positions_rank_as_the_clip_they_come_from(db, index):
         assert got["distance"] == pytest.approx(want["distance"], rel=1e-4, abs=1e-6)
 
 
+def test_amc_joint_positions_with_their_rest_pose_rank_as_the_clip(db, index):
+    # CMU's ASF pelvis leans at rest: its rest pose says which way it faces.
+    clip = CMU / "asf-amc" / "14" / "14_06.amc"
+    motion = ps.read_motion(str(clip), asf=str(CMU / "asf-amc" / "14" / "14.asf"))
+    assert motion["rest"].shape == (len(motion["joint_names"]), 3)
+    positions = motion["positions"][:300].astype(np.float64)
+    hits = index.query_positions(positions, motion["joint_names"], motion["parents"], motion["fps"],
+                                 end_sites=motion["end_sites"], rest=motion["rest"].astype(np.float64), top=8)
+    expected = cli_json("query", "--db", db, "--example", clip, "--range", ":300", "--top", "8")
+    assert [h["id"] for h in hits] == [e["id"] for e in expected]
+    for got, want in zip(hits, expected):
+        assert got["score"] == pytest.approx(want["score"], rel=1e-3, abs=1e-5)
+    with pytest.raises(ps.UsageError):
+        index.query_positions(positions, motion["joint_names"], motion["parents"], motion["fps"],
+                              rest=np.zeros((2, 3)))
+
+
 def test_a_rig_in_another_joint_order_and_z_up_ranks_the_same(index):
     # The same motion as a Z-up rig listed leaves first: the features do not change.
     motion = ps.read_motion(str(CMU / "bvh-daz" / "02" / "02_01.bvh"))
