@@ -19,8 +19,6 @@ Mat3 rows_of(const Vec3& x, const Vec3& y, const Vec3& z) {
   return body_R_world;
 }
 
-Vec3 along_ground(const Vec3& v, const Vec3& up) { return v - v.dot(up) * up; }
-
 // Any unit vector perpendicular to `up`.
 Vec3 perpendicular(const Vec3& up) {
   const Vec3 a = std::abs(up.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitZ();
@@ -39,22 +37,6 @@ Vec3 snap_to_axis(const Vec3& direction) {
   Vec3 snapped = Vec3::Zero();
   snapped[axis] = unit[axis] > 0 ? 1.0 : -1.0;
   return snapped;
-}
-
-Mat3 body_frame_from_root(const Quat& root_world_rotation, const Vec3& rest_forward,
-                          const Vec3& rest_left, const Vec3& up) {
-  Vec3 forward = along_ground(root_world_rotation * rest_forward, up);
-  double length = forward.norm();
-  if (length < 0.2) {
-    // The root's forward points nearly straight up or down (a handstand, lying on
-    // the back): take the heading from its left axis instead, left x up = forward.
-    const Vec3 left = along_ground(root_world_rotation * rest_left, up);
-    forward = left.cross(up);
-    length = forward.norm();
-    if (length < 1e-9) forward = perpendicular(up).cross(up), length = forward.norm();
-  }
-  const Vec3 z = forward / length;
-  return rows_of(up.cross(z), up, z);
 }
 
 std::optional<Mat3> pelvis_basis(const Vec3& root, const Vec3& left_hip, const Vec3& right_hip,
@@ -101,6 +83,17 @@ Mat3 body_frame_from_positions(const BodyPoints& p, const PelvisFacing& pelvis, 
   return rows_of(x, up, x.cross(up));
 }
 
+PelvisFacing pelvis_facing_at_rest(const Vec3& root, const Vec3& left_hip, const Vec3& right_hip, const Vec3& up) {
+  PelvisFacing pelvis;
+  pelvis.up_sign = (root - 0.5 * (left_hip + right_hip)).dot(up) < 0.0 ? -1.0 : 1.0;
+  const Vec3 left = along_ground(left_hip - right_hip, up);
+  if (!(left.norm() > 1e-9)) return pelvis;
+  if (const auto basis = pelvis_basis(root, left_hip, right_hip, pelvis.up_sign)) {
+    pelvis.facing = basis->transpose() * left.normalized().cross(up);
+  }
+  return pelvis;
+}
+
 Expected<FeatureExtractor> FeatureExtractor::create(std::shared_ptr<const Skeleton> skeleton,
                                                     const JointMapping* mapping) {
   auto map = map_feature_joints(*skeleton, mapping);
@@ -141,13 +134,7 @@ Expected<FeatureExtractor> FeatureExtractor::create(std::shared_ptr<const Skelet
   // axes, up axis or unit. Otherwise the pelvis faces its own way (left x up), its
   // up taken to be where the root stands from the hips, as on every usual rig.
   if (extractor.rest_stands_) {
-    const Vec3 root = rest[map->root];
-    const Vec3 height = root - 0.5 * (at(FeatureJoint::left_hip) + at(FeatureJoint::right_hip));
-    extractor.pelvis_.up_sign = height.dot(up) < 0.0 ? -1.0 : 1.0;
-    if (const auto basis = pelvis_basis(root, at(FeatureJoint::left_hip), at(FeatureJoint::right_hip),
-                                        extractor.pelvis_.up_sign)) {
-      extractor.pelvis_.facing = basis->transpose() * extractor.rest_forward_;
-    }
+    extractor.pelvis_ = pelvis_facing_at_rest(rest[map->root], at(FeatureJoint::left_hip), at(FeatureJoint::right_hip), up);
   }
 
   std::vector<char> needed(s.size(), 0);

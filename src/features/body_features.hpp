@@ -86,10 +86,8 @@ class FeatureExtractor {
   std::vector<int> slot_of_joint_; // joint -> slot in the scratch arrays, -1 if unused
 };
 
-// The body-centred frame of one pose: rotation taking world vectors into it, given
-// the root's world rotation and the world's up.
-Mat3 body_frame_from_root(const Quat& root_world_rotation, const Vec3& rest_forward,
-                          const Vec3& rest_left, const Vec3& up = Vec3::UnitY());
+// v less its part along `up` (unit): its projection on the ground plane.
+inline Vec3 along_ground(const Vec3& v, const Vec3& up) { return v - v.dot(up) * up; }
 // The pelvis's own basis (columns: the hips' left; up_sign times the root's height
 // above the hips' midpoint, made perpendicular to them; their cross product), or
 // none when the root lies on the hips' line.
@@ -100,6 +98,10 @@ std::optional<Mat3> pelvis_basis(const Vec3& root, const Vec3& left_hip, const V
 // the hips (the shoulders when the hips stand on end), `previous_left` when both do.
 Mat3 body_frame_from_positions(const BodyPoints& points, const PelvisFacing& pelvis, const Vec3& up,
                                const Vec3& previous_left);
+// How a standing rest pose's pelvis faces (rest joint positions, the rig's up): the
+// rest forward, (left hip - right hip) x up on the ground, in the rest pelvis's basis;
+// the default (facing its own way) when the rest pose has no pelvis or level hips.
+PelvisFacing pelvis_facing_at_rest(const Vec3& root, const Vec3& left_hip, const Vec3& right_hip, const Vec3& up);
 // The nearest of +-X, +-Y, +-Z when within about 25 degrees of `direction`, else the
 // direction itself, unit length.
 Vec3 snap_to_axis(const Vec3& direction);

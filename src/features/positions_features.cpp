@@ -109,23 +109,17 @@ Expected<FeatureMatrix> positions_features(const JointPositions& rig, const Vec3
     const int j = input_of_built[static_cast<std::size_t>(built)];
     return j < 0 ? Vec3::Zero() : rig.at(frame, j);
   };
-  auto along_ground = [&](const Vec3& v) -> Vec3 { return v - v.dot(up) * up; };
   auto joint = [&](FeatureJoint k) { return map->joints[static_cast<int>(k)]; };
-  Vec3 previous_left = along_ground(position(0, joint(FeatureJoint::left_hip)) - position(0, joint(FeatureJoint::right_hip)));
+  Vec3 previous_left =
+      along_ground(position(0, joint(FeatureJoint::left_hip)) - position(0, joint(FeatureJoint::right_hip)), up);
   PelvisFacing pelvis;
   if (rig.rest_m.size() == static_cast<std::size_t>(rig.joints())) {
     auto rest = [&](int built) -> Vec3 {
       const int j = input_of_built[static_cast<std::size_t>(built)];
       return j < 0 ? Vec3::Zero() : rig.rest_m[static_cast<std::size_t>(j)];
     };
-    // As FeatureExtractor does: the rest forward in the rest pelvis's basis.
-    const Vec3 root = rest(map->root), left = rest(joint(FeatureJoint::left_hip)),
-               right = rest(joint(FeatureJoint::right_hip));
-    pelvis.up_sign = (root - 0.5 * (left + right)).dot(up) < 0.0 ? -1.0 : 1.0;
-    const Vec3 across = along_ground(left - right);
-    if (const auto basis = pelvis_basis(root, left, right, pelvis.up_sign); basis && across.norm() > 1e-9) {
-      pelvis.facing = basis->transpose() * across.normalized().cross(up);
-    }
+    pelvis = pelvis_facing_at_rest(rest(map->root), rest(joint(FeatureJoint::left_hip)),
+                                   rest(joint(FeatureJoint::right_hip)), up);
   }
   FeatureMatrix features(rig.frames, kFeatureDims);
   for (int f = 0; f < rig.frames; ++f) {

@@ -6,16 +6,11 @@
 
 #include "features/body_features.hpp"
 #include "io/motion_file.hpp"
+#include "support/cmu_clip.hpp"
 #include "support/data.hpp"
 
 namespace ps {
 namespace {
-
-Clip load(const std::string& relative) {
-  auto clip = read_motion(test::cmu(relative));
-  EXPECT_TRUE(clip) << clip.error().describe();
-  return clip ? std::move(*clip) : Clip{};
-}
 
 // The whole clip turned by `angle` about the vertical axis through the origin and
 // then moved by `shift`.
@@ -34,7 +29,7 @@ Clip turned_and_moved(const Clip& clip, double angle, const Vec3& shift) {
 }
 
 TEST(BodyFeatures, AxesMeanLeftUpForwardOnAStandingPose) {
-  const Clip clip = load("asf-amc/14/14_06.amc");
+  const Clip clip = test::load_cmu("asf-amc/14/14_06.amc");
   ASSERT_GT(clip.frames, 0);
   const auto extractor = FeatureExtractor::create(clip.skeleton);
   ASSERT_TRUE(extractor) << extractor.error().message;
@@ -67,7 +62,7 @@ TEST(BodyFeatures, UnchangedByTurningAndMovingTheWholeClip) {
   std::uniform_real_distribution<double> shift(-5.0, 5.0);
   for (const char* file : {"asf-amc/14/14_06.amc", "asf-amc/49/49_04.amc", "asf-amc/16/16_02.amc",
                            "bvh-daz/13/13_11.bvh", "bvh-daz/07/07_05.bvh"}) {
-    const Clip clip = load(file);
+    const Clip clip = test::load_cmu(file);
     ASSERT_GT(clip.frames, 0) << file;
     const auto extractor = FeatureExtractor::create(clip.skeleton);
     ASSERT_TRUE(extractor) << file << ": " << extractor.error().message;
@@ -83,7 +78,7 @@ TEST(BodyFeatures, UnchangedByTurningAndMovingTheWholeClip) {
 }
 
 TEST(BodyFeatures, RunOnARangeMatchesTheWholeClip) {
-  const Clip clip = load("asf-amc/02/02_01.amc");
+  const Clip clip = test::load_cmu("asf-amc/02/02_01.amc");
   const auto extractor = FeatureExtractor::create(clip.skeleton);
   ASSERT_TRUE(extractor);
   const FeatureMatrix all = extractor->run(clip);
@@ -95,7 +90,7 @@ TEST(BodyFeatures, RunOnARangeMatchesTheWholeClip) {
 TEST(BodyFeatures, HeadingFallbackKeepsInvarianceUpsideDown) {
   // A pose with the root's forward axis pointing straight down (lying face down):
   // the frame still depends only on heading.
-  const Clip base = load("asf-amc/02/02_01.amc");
+  const Clip base = test::load_cmu("asf-amc/02/02_01.amc");
   Clip clip = *slice(base, 0, 1);
   clip.rotations[0] = axis_rotation(Axis::x, kPi / 2) * clip.rotations[0];
   const auto extractor = FeatureExtractor::create(clip.skeleton);

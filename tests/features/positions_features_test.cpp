@@ -11,16 +11,11 @@
 #include "features/resample.hpp"
 #include "io/motion_file.hpp"
 #include "skeleton/kinematics.hpp"
+#include "support/cmu_clip.hpp"
 #include "support/data.hpp"
 
 namespace ps {
 namespace {
-
-Clip load(const std::string& relative) {
-  auto clip = read_motion(test::cmu(relative));
-  EXPECT_TRUE(clip) << clip.error().describe();
-  return clip ? std::move(*clip) : Clip{};
-}
 
 // The clip's joints as a positions rig, input joint i being skeleton joint order[i].
 JointPositions positions_of(const Clip& clip, const std::vector<int>& order) {
@@ -57,7 +52,7 @@ float largest_difference(const FeatureMatrix& a, const FeatureMatrix& b) {
 }
 
 TEST(PositionsFeatures, EqualTheExtractorsOnABvhClip) {
-  const Clip clip = load("bvh-daz/02/02_01.bvh");
+  const Clip clip = test::load_cmu("bvh-daz/02/02_01.bvh");
   ASSERT_GT(clip.frames, 100);
   auto extractor = FeatureExtractor::create(clip.skeleton);
   ASSERT_TRUE(extractor) << extractor.error().describe();
@@ -70,7 +65,7 @@ TEST(PositionsFeatures, EqualTheExtractorsOnABvhClip) {
 }
 
 TEST(PositionsFeatures, EqualTheExtractorsAtTheIndexRateInAnyJointOrder) {
-  const Clip clip = load("asf-amc/14/14_06.amc");
+  const Clip clip = test::load_cmu("asf-amc/14/14_06.amc");
   ASSERT_GT(clip.frames, 100);
   auto resampled = resample(clip, 30.0);
   ASSERT_TRUE(resampled) << resampled.error().describe();
@@ -104,7 +99,7 @@ TEST(PositionsFeatures, EqualTheExtractorsAtTheIndexRateInAnyJointOrder) {
 }
 
 TEST(PositionsFeatures, ARigWithSeveralRootsGetsACommonOne) {
-  Clip clip = load("bvh-daz/02/02_01.bvh");
+  Clip clip = test::load_cmu("bvh-daz/02/02_01.bvh");
   ASSERT_GT(clip.frames, 0);
   auto cut = slice(clip, 0, 40);
   ASSERT_TRUE(cut);

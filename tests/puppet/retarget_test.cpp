@@ -10,18 +10,13 @@
 #include "io/motion_file.hpp"
 #include "puppet/retarget.hpp"
 #include "puppet_test_util.hpp"
+#include "support/cmu_clip.hpp"
 #include "support/data.hpp"
 
 namespace ps {
 namespace {
 
 using FJ = FeatureJoint;
-
-Clip load(const std::string& relative) {
-  auto clip = read_motion(test::cmu(relative));
-  EXPECT_TRUE(clip) << clip.error().describe();
-  return clip ? std::move(*clip) : Clip{};
-}
 
 Vec3 feature(const FeatureMatrix& m, int row, FJ joint) {
   const int k = 3 * static_cast<int>(joint);
@@ -60,7 +55,7 @@ struct Human {
 class RetargetHuman : public ::testing::TestWithParam<Human> {
  protected:
   void SetUp() override {
-    human_ = load(GetParam().file);
+    human_ = test::load_cmu(GetParam().file);
     ASSERT_GT(human_.frames, 0);
   }
   FeatureMatrix retargeted(const Take& take, double fps = 60.0) {

@@ -8,16 +8,11 @@
 
 #include "io/motion_file.hpp"
 #include "segment/segment.hpp"
+#include "support/cmu_clip.hpp"
 #include "support/data.hpp"
 
 namespace ps {
 namespace {
-
-Clip load(const std::string& relative) {
-  auto clip = read_motion(test::cmu(relative));
-  EXPECT_TRUE(clip) << clip.error().describe();
-  return clip ? std::move(*clip) : Clip{};
-}
 
 void expect_tiling(const std::vector<Segment>& segments, int frames, const std::string& name) {
   ASSERT_FALSE(segments.empty()) << name;
@@ -30,7 +25,7 @@ void expect_tiling(const std::vector<Segment>& segments, int frames, const std::
 }
 
 TEST(SegmentRealData, ClipErrorsAreReported) {
-  Clip clip = load("asf-amc/16/16_49.amc");
+  Clip clip = test::load_cmu("asf-amc/16/16_49.amc");
   ASSERT_GT(clip.frames, 0);
   SegmentSettings bad;
   bad.peak_threshold = -1.0;
@@ -42,7 +37,7 @@ TEST(SegmentRealData, ClipErrorsAreReported) {
 
 TEST(SegmentRealData, ShortClipStaysWhole) {
   // 16_49 is 127 frames (1.06 s), too short for two behaviours.
-  const Clip clip = load("asf-amc/16/16_49.amc");
+  const Clip clip = test::load_cmu("asf-amc/16/16_49.amc");
   ASSERT_GT(clip.frames, 0);
   auto segments = segment_clip(clip);
   ASSERT_TRUE(segments) << segments.error().describe();
@@ -51,7 +46,7 @@ TEST(SegmentRealData, ShortClipStaysWhole) {
 
 TEST(SegmentRealData, LongClipIsCutDeterministically) {
   // 14_06: jumping jacks, jog, squats, side twists, stretches (44.6 s).
-  const Clip clip = load("asf-amc/14/14_06.amc");
+  const Clip clip = test::load_cmu("asf-amc/14/14_06.amc");
   ASSERT_GT(clip.frames, 0);
   auto first = segment_clip(clip);
   auto second = segment_clip(clip);
@@ -64,7 +59,7 @@ TEST(SegmentRealData, LongClipIsCutDeterministically) {
 }
 
 TEST(SegmentRealData, QuaternionRepresentationSegmentsToo) {
-  const Clip clip = load("asf-amc/13/13_30.amc");
+  const Clip clip = test::load_cmu("asf-amc/13/13_30.amc");
   ASSERT_GT(clip.frames, 0);
   auto input = segment_input(clip, SegmentRepresentation::joint_quaternions);
   ASSERT_TRUE(input) << input.error().describe();
