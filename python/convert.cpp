@@ -75,8 +75,8 @@ namespace {
 
 // The axis a clip's features take as up, as "y", "-z", ...; nullopt off-axis or for
 // a rig whose feature joints cannot be found.
-std::optional<std::string> up_axis(const Clip& clip) {
-  auto extractor = FeatureExtractor::create(clip.skeleton);
+std::optional<std::string> up_axis(const Clip& clip, const JointMapping* mapping) {
+  auto extractor = FeatureExtractor::create(clip.skeleton, mapping);
   if (!extractor) return std::nullopt;
   const Vec3 up = extractor->clip_up(clip);
   for (int axis = 0; axis < 3; ++axis) {
@@ -89,7 +89,7 @@ std::optional<std::string> up_axis(const Clip& clip) {
 
 }  // namespace
 
-py::dict motion_dict(const Clip& clip) {
+py::dict motion_dict(const Clip& clip, const JointMapping* mapping) {
   const Skeleton& s = *clip.skeleton;
   const auto frames = static_cast<py::ssize_t>(clip.frames);
   const auto joints = static_cast<py::ssize_t>(s.size());
@@ -102,7 +102,7 @@ py::dict motion_dict(const Clip& clip) {
     for (std::size_t i = 0; i < poses.positions_m.size(); ++i) {
       for (int c = 0; c < 3; ++c) xyz[3 * i + static_cast<std::size_t>(c)] = static_cast<float>(poses.positions_m[i][c]);
     }
-    up = up_axis(clip);
+    up = up_axis(clip, mapping);
   }
   py::array_t<float> rest({joints, py::ssize_t{3}});
   const auto rest_m = s.rest_positions_m();
@@ -125,6 +125,22 @@ py::dict motion_dict(const Clip& clip) {
   out["format"] = clip.format;
   out["source"] = clip.source;
   out["up"] = up ? py::object(py::str(*up)) : py::object(py::none());
+  auto found = map_feature_joints(s, mapping);
+  out["feature_joints"] = found ? py::object(feature_joints_dict(*found)) : py::object(py::none());
+  return out;
+}
+
+py::dict feature_joints_dict(const FeatureJointMap& map, const std::vector<int>& input_of_joint) {
+  auto input = [&](int joint) -> py::object {
+    if (input_of_joint.empty()) return py::int_(joint);
+    const int j = input_of_joint[static_cast<std::size_t>(joint)];
+    return j < 0 ? py::object(py::none()) : py::object(py::int_(j));
+  };
+  py::dict out;
+  out["root"] = input(map.root);
+  for (int k = 0; k < kFeatureJointCount; ++k) {
+    out[py::str(std::string(feature_joint_name(k)))] = input(map.joints[static_cast<std::size_t>(k)]);
+  }
   return out;
 }
 

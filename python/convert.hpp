@@ -34,8 +34,14 @@ Take take_from_arrays(const DoubleArray& times, const DoubleArray& quaternions, 
 
 // A clip's joints and their world positions per frame, float32 (frames, joints, 3)
 // metres: joint_names, parents, end_sites, fps, positions, format, source, and up ("y",
-// "z", ... the axis its features take as up; None if it is not a humanoid).
-py::dict motion_dict(const Clip& clip);
+// "z", ... the axis its features take as up; None if it is not a humanoid) and
+// feature_joints (feature_joints_dict, found with `mapping`, which may be null; None
+// if it is not a humanoid).
+py::dict motion_dict(const Clip& clip, const JointMapping* mapping = nullptr);
+
+// {"root": joint, "neck": joint, ...}: each feature joint's skeleton joint, or, with
+// `input_of_joint`, that joint's input index (None for a joint no input is).
+py::dict feature_joints_dict(const FeatureJointMap& map, const std::vector<int>& input_of_joint = {});
 
 // QuerySettings from keyword arguments: method, top, threads, jvh, limbs ("auto", "all",
 // "left_arm,right_arm" or a list of limb names), exact, samples, dims, seed,

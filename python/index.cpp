@@ -13,6 +13,7 @@
 #include "app/positions_query.hpp"
 #include "app/query.hpp"
 #include "app/query_json.hpp"
+#include "app/stored_skeleton.hpp"
 #include "convert.hpp"
 #include "errors.hpp"
 #include "io/motion_writer.hpp"
@@ -76,10 +77,14 @@ class PyIndex {
 
   py::object query_take(const std::string& path, const py::kwargs& kwargs) {
     const QuerySettings settings = query_settings(kwargs);
-    return hits(without_gil([&] {
+    return to_python(without_gil([&]() -> Expected<nlohmann::json> {
       auto loaded = loaded_for(settings);
-      return loaded ? run_take_query(**loaded, std::filesystem::path(path), settings)
-                    : Expected<std::vector<QueryHit>>(loaded.take_error());
+      if (!loaded) return loaded.take_error();
+      // No query skeleton is the first problem, before the file's own (as the CLI).
+      if (auto skeleton = (*loaded)->take_skeleton(); !skeleton) return skeleton.take_error();
+      auto take = read_take(path);
+      if (!take) return take.take_error();
+      return take_answer(**loaded, *take, settings);
     }));
   }
 
@@ -87,9 +92,10 @@ class PyIndex {
                                const std::string& source, const py::kwargs& kwargs) {
     const QuerySettings settings = query_settings(kwargs);
     const Take take = take_from_arrays(times, quaternions, angles, source);
-    return hits(without_gil([&] {
+    return to_python(without_gil([&]() -> Expected<nlohmann::json> {
       auto loaded = loaded_for(settings);
-      return loaded ? run_take_query(**loaded, take, settings) : Expected<std::vector<QueryHit>>(loaded.take_error());
+      if (!loaded) return loaded.take_error();
+      return take_answer(**loaded, take, settings);
     }));
   }
 
@@ -107,12 +113,12 @@ class PyIndex {
     if (!animation.is_none()) read.animation = py::str(animation).cast<std::string>();
     JointMapping map;
     const bool mapped = joint_mapping(mapping, map);
-    return hits(without_gil([&]() -> Expected<std::vector<QueryHit>> {
+    return to_python(without_gil([&]() -> Expected<nlohmann::json> {
       auto loaded = loaded_for(settings);
       if (!loaded) return loaded.take_error();
       auto features = example_features(**loaded, path, range, read, mapped ? &map : nullptr);
       if (!features) return features.take_error();
-      return run_query(**loaded, *features, settings);
+      return features_answer(**loaded, *features, settings);
     }));
   }
 
@@ -151,12 +157,12 @@ class PyIndex {
     const Vec3 up_axis = up_vector(up);
     JointMapping map;
     const bool mapped = joint_mapping(mapping, map);
-    return hits(without_gil([&]() -> Expected<std::vector<QueryHit>> {
+    return to_python(without_gil([&]() -> Expected<nlohmann::json> {
       auto loaded = loaded_for(settings);
       if (!loaded) return loaded.take_error();
       auto features = positions_query_features(**loaded, rig, up_axis, mapped ? &map : nullptr);
       if (!features) return features.take_error();
-      return run_query(**loaded, *features, settings);
+      return features_answer(**loaded, *features, settings);
     }));
   }
 
@@ -199,12 +205,25 @@ class PyIndex {
   }
 
   py::dict preview(std::int64_t id) {
+    // The behaviour's frames and its skeleton's stored joint mapping (import --map),
+    // so its feature joints are those the index used.
+    JointMapping mapping;
     auto exported = without_gil([&]() -> Expected<std::vector<ExportedBehavior>> {
       std::lock_guard lock(mutex_);
       if (!index_) return closed();
-      return export_behaviors(*index_, {id});
+      auto cut = export_behaviors(*index_, {id});
+      if (!cut) return cut.take_error();
+      auto skeletons = index_->skeletons();
+      if (!skeletons) return skeletons.take_error();
+      for (const SkeletonEntry& entry : *skeletons) {
+        if (entry.id != cut->front().behavior.skeleton_id) continue;
+        auto stored = skeleton_from_json(entry.definition);
+        if (!stored) return stored.take_error();
+        mapping = stored->mapping;
+      }
+      return cut;
     });
-    py::dict out = motion_dict(exported.front().clip);
+    py::dict out = motion_dict(exported.front().clip, mapping.empty() ? nullptr : &mapping);
     out["behavior"] = to_python(behavior_json(exported.front().behavior));
     return out;
   }
@@ -244,7 +263,21 @@ class PyIndex {
     return loaded_;
   }
 
-  py::object hits(const std::vector<QueryHit>& found) { return to_python(hits_json(found)); }
+  // The ranking as `query --json` prints it: each hit with its match quality, from the
+  // query's features (a take's on the query skeleton).
+  static Expected<nlohmann::json> take_answer(const LoadedIndex& loaded, const Take& take,
+                                              const QuerySettings& settings) {
+    auto found = run_take_query(loaded, take, settings);
+    if (!found) return found.take_error();
+    auto performance = take_features(loaded, take);
+    return explained_hits_json(loaded, performance ? &*performance : nullptr, *found, settings.threads);
+  }
+  static Expected<nlohmann::json> features_answer(const LoadedIndex& loaded, const FeatureMatrix& features,
+                                                  const QuerySettings& settings) {
+    auto found = run_query(loaded, features, settings);
+    if (!found) return found.take_error();
+    return explained_hits_json(loaded, &features, *found, settings.threads);
+  }
 
   std::string path_;
   std::mutex mutex_;  // guards index_ (one SQLite connection) and loaded_

@@ -6,6 +6,7 @@
 #include "app/import.hpp"
 #include "convert.hpp"
 #include "errors.hpp"
+#include "features/positions_features.hpp"
 #include "io/motion_file.hpp"
 
 namespace ps::python {
@@ -44,6 +45,35 @@ void write_take_file(const std::string& path, const DoubleArray& times, const Do
     written.emplace(write_take(take, path));
   }
   check(*written);
+}
+
+// The program's own joint finder (feature_joints.hpp) on a rig given by names,
+// parents and one pose: {"root": i, "neck": i, ...}, indices into `names`.
+py::dict feature_joints(const std::vector<std::string>& names, const std::vector<int>& parents,
+                        const DoubleArray& pose, const py::object& end_sites, const py::object& mapping,
+                        const std::string& source) {
+  JointPositions rig;
+  rig.names = names;
+  rig.parents = parents;
+  rig.source = source;
+  rig.frames = 1;
+  if (!end_sites.is_none()) {
+    for (const auto& flag : end_sites) rig.end_sites.push_back(flag.cast<bool>() ? 1 : 0);
+  }
+  if (pose.ndim() != 2 || pose.shape(0) != static_cast<py::ssize_t>(names.size()) || pose.shape(1) != 3) {
+    raise(file_error(ErrorKind::usage, source, "pose must have shape ({}, 3) for {} joint names", names.size(),
+                     names.size()));
+  }
+  for (py::ssize_t j = 0; j < pose.shape(0); ++j) rig.positions_m.emplace_back(pose.at(j, 0), pose.at(j, 1), pose.at(j, 2));
+  JointMapping map;
+  const bool mapped = joint_mapping(mapping, map);
+  std::vector<int> built_of_input;
+  const Skeleton skeleton = unwrap(skeleton_from_positions(rig, built_of_input));
+  auto found = map_feature_joints(skeleton, mapped ? &map : nullptr);
+  if (!found) raise(with_context(found.take_error(), "", source));
+  std::vector<int> input_of_built(static_cast<std::size_t>(skeleton.size()), -1);
+  for (std::size_t j = 0; j < built_of_input.size(); ++j) input_of_built[static_cast<std::size_t>(built_of_input[j])] = static_cast<int>(j);
+  return feature_joints_dict(*found, input_of_built);
 }
 
 const char* outcome_name(ImportProgress::Outcome outcome) {
@@ -116,6 +146,12 @@ void register_motion(py::module_& m) {
   m.def("read_motion", &read_motion_file, "path"_a, "animation"_a = py::none(), py::kw_only(), "asf"_a = py::none(),
         "bvh_unit"_a = py::none(),
         "Reads a .bvh, .amc, .fbx, .gltf, .glb or .dae file into its joints' world positions.");
+  m.def("feature_joints", &feature_joints, "joint_names"_a, "parents"_a, "pose"_a, py::kw_only(),
+        "end_sites"_a = py::none(), "mapping"_a = py::none(), "source"_a = "<rig>",
+        "Which joint of a rig (names, parents, one pose as joints x 3 world positions, e.g. its rest pose) is "
+        "each feature joint and the root, found as import and query find them; `mapping` (a dict or a --map "
+        "file) takes precedence. Returns {\"root\": index, \"neck\": index, ...}; a rig that is not a "
+        "humanoid raises the same error as the command line.");
   m.def("read_take", &read_take_file, "path"_a, "Reads a take file (*.take.csv) into arrays.");
   m.def("write_take", &write_take_file, "path"_a, "times"_a, "quaternions"_a, "angles"_a,
         "Writes arrays as a take file.");

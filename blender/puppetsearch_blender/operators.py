@@ -37,9 +37,8 @@ def _path(value, what):
 
 
 def _bone_map(settings):
-    if not settings.bone_map_path:
-        return None
-    return mapping.read_map_file(bpy.path.abspath(settings.bone_map_path))
+    """The bone map file's path (the module reads and checks it), or None."""
+    return bpy.path.abspath(settings.bone_map_path) if settings.bone_map_path else None
 
 
 def show_results(context, hits):
@@ -188,8 +187,11 @@ def _behaviour(context, result):
     index = backend.open_index(context, settings_of(context).index_path)
     shown = index.preview(result.behavior_id)
     positions = rig.resample(rig.y_up_to_blender(shown["positions"]), shown["fps"], rig.scene_fps(context.scene))
-    found = mapping.find_feature_joints(list(shown["joint_names"]), list(shown["parents"]))
-    return list(shown["joint_names"]), positions, found
+    # As the index found them (with the mapping it was imported with, if any).
+    found = shown["feature_joints"]
+    if found is None:
+        raise backend.UserError(f"behaviour {result.behavior_id}: its skeleton's feature joints cannot be found")
+    return list(shown["joint_names"]), positions, mapping.found_joints(found)
 
 
 def show_preview(context):
@@ -213,11 +215,12 @@ def _standing_place(obj):
     starts a behaviour), else the object's origin; the world's origin for no armature."""
     if obj is None or obj.type != "ARMATURE":
         return (0.0, 0.0, 0.0)
-    names, parents, _, bones = rig.skeleton(obj)
-    found = mapping.find_feature_joints(names[:len(bones)], parents[:len(bones)])
-    if "root" in found:
-        return obj.matrix_world @ bones[found["root"]].head_local
-    return obj.matrix_world.translation
+    bones = rig.bones_in_order(obj)
+    try:
+        found = mapping.map_armature(backend.module(), bpy.context, obj)
+    except backend.user_errors():
+        return obj.matrix_world.translation  # not a humanoid: where the object is
+    return obj.matrix_world @ bones[found["root"]].head_local
 
 
 def preview_selected(context):
@@ -262,21 +265,12 @@ class PUPPETSEARCH_OT_apply(_Action):
         result = _selected_result(context)
         armature = _active_armature(context)
         names, positions, behaviour_joints = _behaviour(context, result)
-        bone_names, bone_parents, _, _ = rig.skeleton(armature)
-        count = len(armature.data.bones)
-        rig_joints = mapping.map_rig(bone_names[:count], bone_parents[:count], _bone_map(settings_of(context)))
-        if "root" not in rig_joints:
-            raise backend.UserError(f"{armature.name}: no bone found for the root (hips); name it in a bone map "
-                                    'file, e.g. {"root": "pelvis"}')
-        missing = [j for j in mapping.FEATURE_JOINTS if j not in rig_joints]
+        rig_joints = mapping.map_armature(backend.module(context), context, armature,
+                                          _bone_map(settings_of(context)))
         action = retarget.apply_action(context, armature, positions, behaviour_joints, rig_joints,
                                        f"{result.stem} {result.start_frame}-{result.end_frame}")
         frames = f"{context.scene.frame_start}-{context.scene.frame_start + positions.shape[0] - 1}"
-        if missing:
-            self.report({"WARNING"}, f"{action.name} on {armature.name} (frames {frames}); no bone found for "
-                        f"{', '.join(missing)}: name them in a bone map file")
-        else:
-            self.report({"INFO"}, f"{action.name} on {armature.name}, frames {frames}")
+        self.report({"INFO"}, f"{action.name} on {armature.name}, frames {frames}")
         return {"FINISHED"}
 
 

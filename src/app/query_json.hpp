@@ -26,4 +26,13 @@ nlohmann::json behavior_json(const BehaviorEntry& behavior);
 nlohmann::json hit_json(const QueryHit& hit);
 nlohmann::json hits_json(const std::vector<QueryHit>& hits);
 
+// hits_json with, for each of the first kMaxExplainedHits hits, "quality" (0..100: a
+// plain match quality, match_quality of the mean joint error), "mean_error_m" and
+// "limbs" ([{name, error_m, quality, moved}]), from aligning `performance` (the query's
+// features: a take's on the index's query skeleton, an example's own; null: none)
+// with the behaviour, the hits shared between `threads` threads.
+constexpr std::size_t kMaxExplainedHits = 100;
+nlohmann::json explained_hits_json(const LoadedIndex& index, const FeatureMatrix* performance,
+                                   const std::vector<QueryHit>& hits, int threads = 1);
+
 }  // namespace ps

@@ -3,6 +3,7 @@
 #include <climits>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "app/query.hpp"
 #include "app/query_json.hpp"
@@ -82,8 +83,9 @@ Run add_query_command(CLI::App& app) {
                     "instead of onto each group of like-proportioned skeletons (each behaviour then "
                     "compared with the take on its own group's skeleton)");
   command->add_flag("--json", args->json,
-                    "print a JSON array, best first, of {rank, id, score, distance, clip, start_frame, "
-                    "end_frame, fps, duration_s, description}");
+                    "print a JSON array, best first, of {rank, id, score, distance, clip, stem, format, "
+                    "start_frame, end_frame, fps, duration_s, description, quality, mean_error_m, limbs}; "
+                    "quality (0-100, 50 at about 10 cm of mean joint error) is the table's match column");
   add_input_options(*command, args->input);
 
   return [args] {
@@ -116,15 +118,28 @@ Run add_query_command(CLI::App& app) {
     if (!loaded) return report(loaded.error());
 
     Expected<std::vector<QueryHit>> hits = make_error(ErrorKind::internal, "no query ran");
-    if (live) {
-      auto performance = record_performance(args->live);
-      if (!performance) return report(performance.error());
-      if (!args->save.empty()) {
-        if (auto written = write_take(*performance, args->save); !written) return report(written.error());
+    // The query's own features, for each hit's match quality (explained_hits_json).
+    std::optional<FeatureMatrix> performance;
+    if (live || !args->take.empty()) {
+      std::optional<Take> recorded;
+      if (live) {
+        auto performed = record_performance(args->live);
+        if (!performed) return report(performed.error());
+        if (!args->save.empty()) {
+          if (auto written = write_take(*performed, args->save); !written) return report(written.error());
+        }
+        recorded = std::move(*performed);
+      } else {
+        // No query skeleton is the first problem, before the file's own.
+        if (auto skeleton = loaded->take_skeleton(); !skeleton) return report(skeleton.error());
+        auto read = read_take(resolve_input(args->take));
+        if (!read) return report(read.error());
+        recorded = std::move(*read);
       }
-      hits = run_take_query(*loaded, *performance, args->settings);  // from memory
-    } else if (!args->take.empty()) {
-      hits = run_take_query(*loaded, resolve_input(args->take), args->settings);
+      hits = run_take_query(*loaded, *recorded, args->settings);  // from memory
+      if (hits) {
+        if (auto features = take_features(*loaded, *recorded)) performance = std::move(*features);
+      }
     } else {
       std::optional<std::pair<int, int>> range;
       if (!args->range.empty()) {
@@ -136,20 +151,26 @@ Run add_query_command(CLI::App& app) {
                                        args->input.read_options(), mapping_ptr);
       if (!features) return report(features.error());
       hits = run_query(*loaded, *features, args->settings);
+      performance = std::move(*features);
     }
     if (!hits) return report(hits.error());
+    const nlohmann::json explained = explained_hits_json(*loaded, performance ? &*performance : nullptr, *hits,
+                                                         args->settings.threads);
 
     if (args->json) {
-      std::printf("%s\n", json_text(hits_json(*hits), 2).c_str());
+      std::printf("%s\n", json_text(explained, 2).c_str());
       return 0;
     }
-    std::printf("%4s  %6s  %9s  %-24s %13s %8s %8s  %s\n", "rank", "id", "score", "clip", "frames",
+    std::printf("%4s  %6s  %9s  %5s  %-24s %13s %8s %8s  %s\n", "rank", "id", "score", "match", "clip", "frames",
                 "start_s", "end_s", "description");
-    for (const auto& hit : *hits) {
+    for (std::size_t h = 0; h < hits->size(); ++h) {
+      const QueryHit& hit = (*hits)[h];
       const auto& b = hit.behavior;
       const std::string frames = fmt::format("{}-{}", b.start_frame, b.end_frame);
-      std::printf("%4d  %6lld  %9.4f  %-24s %13s %8.2f %8.2f  %s\n", hit.rank,
-                  static_cast<long long>(b.id), hit.match.score,
+      const auto quality = explained[h].find("quality");
+      const std::string match = quality != explained[h].end() ? fmt::format("{}%", quality->get<int>()) : "-";
+      std::printf("%4d  %6lld  %9.4f  %5s  %-24s %13s %8.2f %8.2f  %s\n", hit.rank,
+                  static_cast<long long>(b.id), hit.match.score, match.c_str(),
                   std::filesystem::path(b.clip).filename().string().c_str(), frames.c_str(),
                   b.start_frame / b.fps, b.end_frame / b.fps, b.description.c_str());
     }

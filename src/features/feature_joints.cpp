@@ -29,7 +29,16 @@ Expected<JointMapping> parse_joint_mapping(std::string_view text, const std::str
   try {
     json = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    return file_error(ErrorKind::bad_input, source, "not valid JSON: {}", e.what());
+    // Where it went wrong as file:line:column, and nlohmann's reason without its
+    // "[json.exception.parse_error.101] parse error at line 2, column 3: " prefix.
+    const std::size_t at = std::min<std::size_t>(e.byte > 0 ? e.byte - 1 : 0, text.size());
+    const std::string_view before = text.substr(0, at);
+    const int line = 1 + static_cast<int>(std::count(before.begin(), before.end(), '\n'));
+    const std::size_t line_start = before.rfind('\n');
+    const int column = 1 + static_cast<int>(line_start == std::string_view::npos ? at : at - line_start - 1);
+    std::string reason = e.what();
+    if (const auto colon = reason.find(": "); colon != std::string::npos) reason.erase(0, colon + 2);
+    return located_error(ErrorKind::bad_input, source, line, column, "not valid JSON: {}", reason);
   }
   if (!json.is_object()) {
     return file_error(ErrorKind::bad_input, source,

@@ -8,9 +8,6 @@
 
 #include "app/query_json.hpp"
 #include "app/query_settings.hpp"
-#include "core/worker_pool.hpp"
-#include "features/velocity_histogram.hpp"
-#include "retrieval/explain.hpp"
 
 namespace ps::server {
 
@@ -105,37 +102,5 @@ Expected<std::vector<QueryHit>> filtered_query(
   }
 }
 
-json explained_hits_json(const LoadedIndex& index, const FeatureMatrix* performance,
-                         const std::vector<QueryHit>& hits, int threads) {
-  json out = hits_json(hits);
-  if (performance == nullptr || performance->rows() == 0 || !index.set) return out;
-  const Eigen::VectorXf histogram = joint_velocity_histogram(*performance);
-  // Each hit's alignment is independent: the threads take hits in turn.
-  std::vector<std::optional<MatchExplanation>> why(hits.size());
-  std::atomic<std::size_t> next{0};
-  WorkerPool::shared().run(std::max(1, std::min<int>(threads, static_cast<int>(hits.size()))), [&] {
-    for (std::size_t h = next++; h < hits.size(); h = next++) {
-      const int b = hits[h].match.index;
-      if (b < 0 || b >= index.set->size()) continue;
-      why[h] = explain_match(*performance, index.set->model(b).features, histogram);
-    }
-  });
-  for (std::size_t h = 0; h < hits.size(); ++h) {
-    if (!why[h]) continue;
-    json& hit = out[h];
-    hit["quality"] = match_quality(why[h]->mean_error_m);
-    hit["mean_error_m"] = std::round(why[h]->mean_error_m * 1e4) / 1e4;
-    json limbs = json::array();
-    for (int l = 0; l < kLimbCount; ++l) {
-      const LimbMatch& limb = why[h]->limbs[static_cast<std::size_t>(l)];
-      limbs.push_back({{"name", std::string(limb_name(static_cast<Limb>(l)))},
-                       {"error_m", std::round(limb.error_m * 1e4) / 1e4},
-                       {"quality", match_quality(limb.error_m)},
-                       {"moved", std::round(limb.moved * 1e3) / 1e3}});
-    }
-    hit["limbs"] = std::move(limbs);
-  }
-  return out;
-}
 
 }  // namespace ps::server

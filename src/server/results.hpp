@@ -41,11 +41,5 @@ Expected<bool> body_explain(const nlohmann::json& body);
 Expected<std::vector<QueryHit>> filtered_query(
     const std::function<Expected<std::vector<QueryHit>>(int top)>& query, const ResultFilter& filter, int top);
 
-// hits_json with, per hit, "stem", "format", "quality" (0..100), "mean_error_m" and
-// "limbs" ([{name, error_m, quality, moved}]) from aligning `performance` (the query's
-// features on the index's query skeleton; null: no explanation) with the behaviour,
-// the hits shared between `threads` threads.
-nlohmann::json explained_hits_json(const LoadedIndex& index, const FeatureMatrix* performance,
-                                   const std::vector<QueryHit>& hits, int threads = 1);
 
 }  // namespace ps::server

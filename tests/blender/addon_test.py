@@ -121,7 +121,7 @@ def case_action(args):
     with open(bad_map, "w") as f:
         f.write('{"left_hand":\n  LeftWrist}\n')
     settings().bone_map_path = bad_map
-    expect_error(bpy.ops.puppetsearch.search_action, "bones.json:2:3", "not JSON")
+    expect_error(bpy.ops.puppetsearch.search_action, "bones.json:2:3", "not valid JSON")
 
 
 def mixamo_rig(path):

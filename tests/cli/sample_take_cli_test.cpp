@@ -34,6 +34,20 @@ TEST_F(CliWithIndex, TheSampleTakeFindsItsSourceClip) {
   }
   EXPECT_GE(best, 1) << r.out;
   EXPECT_LE(best, kSampleRankBound) << r.out;
+  // Each hit says how good the match is in plain terms, the best more than the last,
+  // and the table shows it as a percentage.
+  for (const auto& hit : hits) {
+    ASSERT_TRUE(hit.contains("quality")) << hit.dump();
+    EXPECT_GE(hit["quality"].get<int>(), 0);
+    EXPECT_LE(hit["quality"].get<int>(), 100);
+    EXPECT_EQ(hit["limbs"].size(), 5u);
+  }
+  EXPECT_GT(hits.front()["quality"].get<int>(), hits.back()["quality"].get<int>()) << r.out;
+  const CliRun table = run("query --db " + db + " --take " + sample_take().string() + " --top 3");
+  ASSERT_EQ(table.status, 0) << table.err;
+  EXPECT_NE(table.out.find(" match "), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find(fmt::format(" {}% ", hits.front()["quality"].get<int>())), std::string::npos)
+      << table.out;
 }
 
 // The sample take plays on the emulated puppet: recorded back through the same

@@ -119,6 +119,11 @@ TEST(FeatureJoints, MappingFileErrors) {
   EXPECT_NE(unknown.error().message.find("left_hnd"), std::string::npos);
   EXPECT_FALSE(read_joint_mapping(dir / "broken.json"));
   EXPECT_FALSE(read_joint_mapping(dir / "array.json"));
+  // Broken JSON is located: a bare word on line 2, column 3.
+  const auto located = parse_joint_mapping("{\"left_hand\":\n  LeftWrist}\n", "bones.json");
+  ASSERT_FALSE(located);
+  EXPECT_EQ(located.error().describe().rfind("bones.json:2:3: not valid JSON: ", 0), 0u) << located.error().describe();
+  EXPECT_EQ(located.error().describe().find("json.exception"), std::string::npos) << located.error().describe();
   EXPECT_EQ(read_joint_mapping(dir / "none.json").error().kind, ErrorKind::io);
   std::filesystem::remove_all(dir);
 }

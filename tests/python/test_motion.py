@@ -97,3 +97,34 @@ def test_import_of_a_missing_path_raises(tmp_path):
     with pytest.raises(ps.FileError) as raised:
         ps.import_files(str(tmp_path / "x.db"), [str(tmp_path / "absent")])
     assert "absent" in str(raised.value)
+
+
+def test_feature_joints_are_the_programs_own_for_a_renamed_rig():
+    motion = ps.read_motion(str(CMU / "bvh-daz" / "02" / "02_01.bvh"))
+    names = motion["joint_names"]
+    found = motion["feature_joints"]
+    assert names[found["left_hand"]] == "lHand" and names[found["right_knee"]] == "rShin"
+    assert names[found["root"]] == "hip" and names[found["head"]] == "head"
+    # The same rig with Mixamo's names, in reversed joint order: the same joints.
+    mixamo = {"hip": "mixamorig:Hips", "lHand": "mixamorig:LeftHand", "rHand": "mixamorig:RightHand",
+              "lForeArm": "mixamorig:LeftForeArm", "rForeArm": "mixamorig:RightForeArm",
+              "lShldr": "mixamorig:LeftArm", "rShldr": "mixamorig:RightArm", "lThigh": "mixamorig:LeftUpLeg",
+              "rThigh": "mixamorig:RightUpLeg", "lShin": "mixamorig:LeftLeg", "rShin": "mixamorig:RightLeg",
+              "lFoot": "mixamorig:LeftFoot", "rFoot": "mixamorig:RightFoot", "neck": "mixamorig:Neck",
+              "head": "mixamorig:Head"}
+    order = list(range(len(names)))[::-1]
+    where = {j: i for i, j in enumerate(order)}
+    renamed = [mixamo.get(names[j], names[j]) for j in order]
+    parents = [where[motion["parents"][j]] if motion["parents"][j] >= 0 else -1 for j in order]
+    got = ps.feature_joints(renamed, parents, motion["rest"][order])
+    assert {joint: order[i] for joint, i in got.items()} == found
+    # A bone map takes precedence, as --map does.
+    mapped = ps.feature_joints(renamed, parents, motion["rest"][order], mapping={"left_hand": "lMid1"})
+    assert renamed[mapped["left_hand"]] == "lMid1"
+
+
+def test_feature_joints_of_a_non_humanoid_raise_the_programs_error():
+    with pytest.raises(ps.Error, match="not a humanoid.*no joint for neck"):
+        ps.feature_joints(["a", "b", "c"], [-1, 0, 1], [[0, 0, 0], [0, 1, 0], [0, 2, 0]], source="chain")
+    with pytest.raises(ps.Error, match=r"pose must have shape \(3, 3\)"):
+        ps.feature_joints(["a", "b", "c"], [-1, 0, 1], [[0, 0, 0]])

@@ -119,3 +119,19 @@ def test_other_subspace_settings_reload_and_still_match(db, index):
                             "--samples", "20", "--top", "4")
     assert index.query_take(str(SAMPLE_TAKE), top=4) == cli_json("query", "--db", db, "--take", SAMPLE_TAKE,
                                                                  "--top", "4")
+
+
+def test_every_hit_carries_a_plain_match_quality(db, index):
+    # A behaviour's own frames as the example: the best match is itself, nearly perfect,
+    # and the list's qualities say how far the others are.
+    own = next(b for b in index.behaviors() if b["stem"] == "02_01" and b["format"] == "bvh")
+    hits = index.query_example(own["clip"], own["start_frame"], own["end_frame"], top=10)
+    assert hits[0]["id"] == own["id"]
+    assert hits[0]["quality"] >= 95 and hits[0]["mean_error_m"] < 0.01
+    for hit in hits:
+        assert 0 <= hit["quality"] <= 100
+        assert [limb["name"] for limb in hit["limbs"]] == ["left_arm", "right_arm", "left_leg", "right_leg", "torso"]
+    assert hits[-1]["quality"] < hits[0]["quality"]
+    # The same figures as the command line's.
+    assert hits == cli_json("query", "--db", db, "--example", own["clip"], "--range",
+                            f"{own['start_frame']}:{own['end_frame']}")
