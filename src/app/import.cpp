@@ -138,8 +138,11 @@ Expected<std::string> motion_file_hash(const std::filesystem::path& file, const 
     if (!skeleton) return skeleton.take_error();
     hash = fnv1a(*skeleton, hash ^ 0x9e3779b97f4a7c15ull);
   }
-  // Another mapping makes other features: the file is imported again.
+  // Another mapping, animation or BVH unit makes another clip or other features: the
+  // file is imported again. Unset options leave the hash as the file's alone.
   if (mapping != nullptr && !mapping->empty()) hash = fnv1a(joint_mapping_json(*mapping), hash);
+  if (read.animation) hash = fnv1a("animation=" + *read.animation, hash);
+  if (read.bvh_unit_m && lower_extension(file) == ".bvh") hash = fnv1a(fmt::format("bvh_unit={:.17g}", *read.bvh_unit_m), hash);
   return hex64(hash);
 }
 

@@ -85,8 +85,8 @@ Expected<std::vector<ClipRecord>> build_clip_records(const std::filesystem::path
                                                      const ImportSettings& settings, double feature_fps,
                                                      const std::map<std::string, std::string>& descriptions);
 
-// Content hash of a motion file (and, for AMC, its skeleton file, and the joint
-// mapping when one is given).
+// Content hash of a motion file (and, for AMC, its skeleton file), and of what changes
+// the clip read from it: the joint mapping, the animation chosen, a BVH unit given.
 Expected<std::string> motion_file_hash(const std::filesystem::path& file, const ReadOptions& read,
                                        const JointMapping* mapping = nullptr);
 

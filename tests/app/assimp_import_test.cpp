@@ -120,19 +120,37 @@ void merge_gltf(const fs::path& into, const fs::path& from) {
   ASSERT_TRUE(write_file_atomic(into, a.dump()));
 }
 
-TEST_F(AssimpImport, SeveralAnimationsAreClipsOfTheirOwn) {
-  const fs::path bvh = test::cmu("bvh-daz/02/02_01.bvh");
-  if (!fs::exists(bvh)) GTEST_SKIP() << "no CMU data";
-  auto clip = read_motion(bvh);
-  ASSERT_TRUE(clip) << clip.error().describe();
+// mixed/both.gltf: 02_01's first 150 frames as animation 0, the rest as animation 1.
+struct TwoAnimations {
+  Clip clip, first;
+  fs::path both;
+};
+TwoAnimations write_two_animations(const fs::path& dir) {
+  TwoAnimations out;
+  auto clip = read_motion(test::cmu("bvh-daz/02/02_01.bvh"));
+  EXPECT_TRUE(clip) << clip.error().describe();
+  if (!clip) return out;
   auto first = slice(*clip, 0, 150);
   auto second = slice(*clip, 150, clip->frames);
-  ASSERT_TRUE(first && second);
-  const fs::path both = dir_ / "mixed" / "both.gltf";
-  ASSERT_TRUE(write_motion(*first, both, MotionFormat::gltf));
-  ASSERT_TRUE(write_motion(*second, dir_ / "second.gltf", MotionFormat::gltf));
-  fs::copy_file(dir_ / "second.bin", dir_ / "mixed" / "second.bin");
-  merge_gltf(both, dir_ / "second.gltf");
+  EXPECT_TRUE(first && second);
+  if (!first || !second) return out;
+  out.both = dir / "mixed" / "both.gltf";
+  EXPECT_TRUE(write_motion(*first, out.both, MotionFormat::gltf));
+  EXPECT_TRUE(write_motion(*second, dir / "second.gltf", MotionFormat::gltf));
+  fs::copy_file(dir / "second.bin", dir / "mixed" / "second.bin");
+  merge_gltf(out.both, dir / "second.gltf");
+  out.clip = std::move(*clip);
+  out.first = std::move(*first);
+  return out;
+}
+
+TEST_F(AssimpImport, SeveralAnimationsAreClipsOfTheirOwn) {
+  if (!fs::exists(test::cmu("bvh-daz/02/02_01.bvh"))) GTEST_SKIP() << "no CMU data";
+  const TwoAnimations made = write_two_animations(dir_);
+  ASSERT_FALSE(made.both.empty());
+  const Clip* clip = &made.clip;
+  const Clip* first = &made.first;
+  const fs::path& both = made.both;
 
   auto report = import(dir_ / "mixed");
   ASSERT_TRUE(report) << report.error().describe();
@@ -163,6 +181,45 @@ TEST_F(AssimpImport, SeveralAnimationsAreClipsOfTheirOwn) {
   ASSERT_TRUE(now);
   ASSERT_EQ(now->size(), 1u);
   EXPECT_EQ((*now)[0].path, both.string());
+}
+
+// The animation chosen is part of what import compares: choosing another imports the
+// file again (the same bytes, another clip), and choosing the same one again does not.
+TEST_F(AssimpImport, ChoosingAnotherAnimationImportsAgain) {
+  if (!fs::exists(test::cmu("bvh-daz/02/02_01.bvh"))) GTEST_SKIP() << "no CMU data";
+  const TwoAnimations made = write_two_animations(dir_);
+  ASSERT_FALSE(made.both.empty());
+  auto import_animation = [&](const std::string& animation) {
+    ImportSettings settings;
+    settings.inputs = {made.both};
+    settings.db = dir_ / "index.db";
+    settings.read.animation = animation;
+    return run_import(settings, nullptr);
+  };
+  auto stored_frames = [&] {
+    auto index = Index::open(dir_ / "index.db", false);
+    EXPECT_TRUE(index);
+    auto clips = index ? index->clips() : Expected<std::vector<ClipEntry>>(index.take_error());
+    EXPECT_TRUE(clips && clips->size() == 1u);
+    return clips && clips->size() == 1u ? (*clips)[0].frames : -1;
+  };
+  auto run = import_animation("0");
+  ASSERT_TRUE(run) << run.error().describe();
+  EXPECT_EQ(run->imported, 1);
+  EXPECT_EQ(stored_frames(), 150);
+  run = import_animation("1");
+  ASSERT_TRUE(run) << run.error().describe();
+  EXPECT_EQ(run->imported, 1);
+  EXPECT_EQ(stored_frames(), made.clip.frames - 150);
+  run = import_animation("1");
+  ASSERT_TRUE(run) << run.error().describe();
+  EXPECT_EQ(run->skipped, 1);
+  // The hash of the file alone is not that of the file with an animation chosen.
+  ReadOptions plain, chosen;
+  chosen.animation = "1";
+  auto a = motion_file_hash(made.both, plain), b = motion_file_hash(made.both, chosen);
+  ASSERT_TRUE(a && b);
+  EXPECT_NE(*a, *b);
 }
 
 }  // namespace
