@@ -30,8 +30,13 @@ std::string side_word(NameSide side) {
 class Finder {
  public:
   explicit Finder(const Skeleton& s) : s_(s), names_(s.size()), depth_(s.size(), 0) {
+    // A prefix every joint shares (an exporter's armature name) says nothing of parts.
+    std::vector<std::string_view> all(static_cast<std::size_t>(s.size()));
+    for (int j = 0; j < s.size(); ++j) all[static_cast<std::size_t>(j)] = s.joint_name(j);
+    const std::size_t prefix = shared_name_prefix(all);
     for (int j = 0; j < s.size(); ++j) {
-      names_[j] = parse_joint_name(s.joint_name(j));
+      const std::string_view full = s.joint_name(j);
+      names_[j] = parse_joint_name(full.size() > prefix && full.front() != '<' ? full.substr(prefix) : full);
       depth_[j] = s.parent(j) < 0 ? 0 : depth_[s.parent(j)] + 1;  // parents come first
     }
   }

@@ -1,5 +1,7 @@
 #include "features/joint_names.hpp"
 
+#include <optional>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -110,6 +112,25 @@ std::vector<std::string> split_joint_name(std::string_view name) {
   }
   flush();
   return words;
+}
+
+std::size_t shared_name_prefix(const std::vector<std::string_view>& names) {
+  std::optional<std::string_view> shared;
+  int counted = 0;
+  for (const std::string_view name : names) {
+    if (!name.empty() && name.front() == '<') continue;
+    ++counted;
+    if (!shared) {
+      shared = name;
+      continue;
+    }
+    std::size_t n = 0;
+    while (n < shared->size() && n < name.size() && (*shared)[n] == name[n]) ++n;
+    shared = shared->substr(0, n);
+  }
+  if (!shared || counted < 3) return 0;
+  const std::size_t cut = shared->find_last_of("_:|.- ");
+  return cut == std::string_view::npos ? 0 : cut + 1;
 }
 
 JointName parse_joint_name(std::string_view name) {

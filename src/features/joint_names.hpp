@@ -31,6 +31,12 @@ struct JointName {
 
 JointName parse_joint_name(std::string_view name);
 
+// The length of the prefix every name shares up to and including its last separator
+// (_ : | . - or space), such as the armature name Blender's Collada export puts before
+// each bone ("Hero_LeftArm"): 0 when the names share none, or are fewer than three.
+// Names in angle brackets (a root made up for the rig, "<origin>") are left out.
+std::size_t shared_name_prefix(const std::vector<std::string_view>& names);
+
 // Words split as above, before anything is dropped ("LeftUpLeg" -> left, up, leg).
 std::vector<std::string> split_joint_name(std::string_view name);
 

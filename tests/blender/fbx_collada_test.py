@@ -41,13 +41,17 @@ def main():
     # simplification moves joints by up to 6.4 mm on this clip (docs/formats.md).
     bpy.ops.export_scene.fbx(filepath=fbx, bake_anim_simplify_factor=0.0)
     bpy.ops.wm.collada_export(filepath=dae)
+    # An armature of any name: its name goes before every node's (Hero_lHand).
+    hero = os.path.join(args.out, "blender_hero.dae")
+    original.name = "Hero"
+    bpy.ops.wm.collada_export(filepath=hero)
 
     bvh_mapping = mapped_joints(args.cli, source)
-    for path in (fbx, dae):
+    for path in (fbx, dae, hero):
         mapping = mapped_joints(args.cli, path)
         for joint in FEATURE_JOINTS + ["root"]:
             check(joint in mapping, f"info {path} does not map {joint}: {mapping}")
-            # Collada's node names carry the armature's name in front: _2_01_lHand.
+            # Collada's node names carry the armature's name in front: _2_01_lHand, Hero_lHand.
             check(mapping[joint].endswith(bvh_mapping[joint]),
                   f"info {path} maps {joint} to {mapping[joint]}, the BVH to {bvh_mapping[joint]}")
 

@@ -175,6 +175,35 @@ TEST_F(RigConventions, EveryConventionMapsWithNoFileAndGivesTheOriginalsFeatures
   }
 }
 
+// An exporter's armature name before every joint (Blender's Collada writes
+// "<armature>_<bone>"), over CMU's names and over Mixamo's: the same joints.
+TEST_F(RigConventions, APrefixEveryJointSharesIsNotReadAsPartOfTheName) {
+  for (const std::string prefix : {"Hero_", "Armature_mixamorig:", "Knight.", "MyRig-"}) {
+    SCOPED_TRACE(prefix);
+    const Clip clip = renamed(original_, {}, prefix);
+    const auto map = map_feature_joints(*clip.skeleton);
+    ASSERT_TRUE(map) << map.error().message;
+    EXPECT_EQ(map->root, map_.root);
+    for (int k = 0; k < kFeatureJointCount; ++k) EXPECT_EQ(map->joints[k], map_.joints[k]) << feature_joint_name(k);
+  }
+  const auto mixamo = full_table(conventions().front());
+  std::map<std::string, std::string> prefixed;
+  for (const auto& [cmu, name] : mixamo) prefixed[cmu] = "Hero_" + name;
+  const Clip clip = renamed(original_, prefixed, "Hero_mixamorig:");
+  const auto map = map_feature_joints(*clip.skeleton);
+  ASSERT_TRUE(map) << map.error().message;
+  for (int k = 0; k < kFeatureJointCount; ++k) EXPECT_EQ(map->joints[k], map_.joints[k]) << feature_joint_name(k);
+}
+
+TEST(JointNames, SharedPrefixStopsAtASeparatorAndNeedsThreeNames) {
+  EXPECT_EQ(shared_name_prefix({"Hero_Hips", "Hero_Spine", "Hero_Head"}), 5u);
+  EXPECT_EQ(shared_name_prefix({"Hero_Hips", "Hero_Spine", "<origin>", "Hero_Head"}), 5u);
+  EXPECT_EQ(shared_name_prefix({"lShldr", "lShin", "lFoot"}), 0u);   // no separator: a side, not a prefix
+  EXPECT_EQ(shared_name_prefix({"left_arm", "left_leg", "head"}), 0u);
+  EXPECT_EQ(shared_name_prefix({"a_b", "a_c"}), 0u);                  // too few to tell
+  EXPECT_EQ(shared_name_prefix({"Bip01 L Calf", "Bip01 Spine", "Bip01 Head"}), 6u);
+}
+
 TEST_F(RigConventions, TopologyFillsWhatNamesDoNotGive) {
   // Rigify: no joint is named neck or head, nor hips.
   const Clip rigify = renamed(original_, full_table(conventions()[4]), "DEF-");
