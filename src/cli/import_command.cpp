@@ -64,8 +64,12 @@ Run add_import_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--segment-variance", seg.variance_kept,
                       "PPCA segmentation: share of variance kept by the model")->capture_default_str();
+  command->add_option("--segment-ratio", seg.peak_ratio,
+                      "PPCA segmentation: cut at a peak of H once it exceeds this many times the "
+                      "segment's lowest (0: use --segment-threshold, the per-step rule of Barbic et al.)")
+      ->capture_default_str();
   command->add_option("--segment-threshold", seg.peak_threshold,
-                      "PPCA segmentation: peak threshold R on dH")->capture_default_str();
+                      "PPCA segmentation: peak threshold R on dH, with --segment-ratio 0")->capture_default_str();
   command->add_flag("--gplvm", args->gplvm,
                     "also train a GP-LVM per behaviour for sm-gplvm and dspm-gplvm (only "
                     "behaviours without one, or whose model has other settings)");

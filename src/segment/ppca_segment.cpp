@@ -61,19 +61,25 @@ class Segmenter {
     test_.clear();
     model_.add(data_, start, start + k0, 1.0);
     test_.add(data_, start + k0, start + k0 + t, 1.0);
-    bool rising = false;  // some dH exceeded R since the segment began
+    // Rising: H has climbed out of the behaviour's model, by the ratio rule (above
+    // rho times its lowest value since the segment began) or [BSP04]'s (some dH > R).
+    bool rising = false;
     double previous = 0.0;
+    double lowest = std::numeric_limits<double>::infinity();
     for (int k = k0;; k += step) {
       auto h = evaluate(start, k);
       if (!h) return h.take_error();
       if (k > k0) {
         const double dh = *h - previous;
-        if (dh > w_.peak_threshold) {
+        const bool climbing = w_.peak_ratio > 0.0 ? dh > 0.0 && *h > w_.peak_ratio * lowest
+                                                  : dh > w_.peak_threshold;
+        if (climbing) {
           rising = true;
         } else if (rising && dh < 0.0) {
           return start + k - step;  // H peaked at the previous step
         }
       }
+      lowest = std::min(lowest, *h);
       previous = *h;
       const int next = start + k + step;  // first frame after the grown model
       if (next + t > frames) return frames;

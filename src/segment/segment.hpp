@@ -11,9 +11,11 @@
 //   2. H = the mean squared Mahalanobis distance of the next T frames under it.
 //   3. K += step, repeat. While the segment stays one behaviour H stays flat or falls
 //      (the model sees more of it); when the next T frames leave the behaviour, H rises
-//      and falls again once the model has absorbed them. A cut goes at the peak: after
-//      some dH = H(K) - H(K - step) above `peak_threshold` (R), at the first K where dH
-//      turns negative, at frame K - step; the search restarts there with K = K0.
+//      and falls again once the model has absorbed them. A cut goes at the peak: once
+//      H has risen above `peak_ratio` (rho) times the lowest H of the segment so far
+//      (or, with rho = 0, [BSP04]'s rule: after some dH = H(K) - H(K - step) above
+//      `peak_threshold` R), at the first K where dH turns negative, at frame K - step;
+//      the search restarts there with K = K0.
 //   A cut needs K0 frames before it and T after it, so every behaviour is at least
 //   min(K0, T) frames long and a clip shorter than K0 + T + 2 steps stays whole.
 //
@@ -35,6 +37,19 @@
 //                   had one per 3.5 s): cuts leave 1.3 to 21 s (7 over 10 s), 59
 //                   clips stay whole (the shortest 1.06 s). R is on a plateau there
 //                   (R = 45: 266, 55: 256, 60: 253, 100: 217).
+//   peak_ratio      rho, ours. R asks each step for a rise of fixed size, but H's
+//                   level moves by two orders of magnitude between behaviours and a
+//                   change that the test window takes in over T frames rises by a
+//                   step's share of its whole rise: R missed changes such as jog to
+//                   arm raises in 13_31 (H from 35 to 300 over 1.5 s, 15 a step) and
+//                   cut within a behaviour whose H runs high. A rise relative to the
+//                   segment's own lowest H is free of H's scale. rho = 3 against the
+//                   changes of activity labelled by hand in five exercise trials
+//                   (tests/segment/data/activity_changes.tsv): recall 0.89 at
+//                   precision 0.73 within 1 s, where R = 50 gives 0.78 at 0.58
+//                   (rho = 2.75: 0.85 at 0.66, 3.5: 0.85 at 0.72, 4: 0.81 at 0.71).
+//                   The 111 staged AMC clips give 177 behaviours (one per 4.0 s; R:
+//                   256, one per 2.7 s), 84 clips left whole.
 //   min_variance    ours: a floor on every variance of the model, so still poses (all
 //                   eigenvalues near zero) give finite distances; in squared units of the
 //                   representation (m^2 for body features: 1e-6 is 1 mm).
@@ -70,7 +85,8 @@ struct SegmentSettings {
   double test_window_s = 1.25;   // T: 150 frames at 120 fps
   double step_s = 1.0 / 12.0;    // Delta: 10 frames at 120 fps
   double variance_kept = 0.90;   // tau, in (0, 1]
-  double peak_threshold = 50.0;  // R, in units of H
+  double peak_ratio = 3.0;       // rho; 0: cut by R instead
+  double peak_threshold = 50.0;  // R, in units of H (only when peak_ratio is 0)
   double min_variance = 1e-6;    // floor on the model's variances
 
   // Rejects non-finite or out-of-range values (windows 1 ms to 60 s, step no longer
@@ -84,6 +100,7 @@ struct PpcaWindows {
   int test_frames = 150;   // T, at least 1
   int step_frames = 10;    // Delta, at least 1
   double variance_kept = 0.90;
+  double peak_ratio = 3.0;
   double peak_threshold = 50.0;
   double min_variance = 1e-6;
 

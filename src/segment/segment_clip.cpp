@@ -17,10 +17,14 @@ int frames_for(double seconds, double fps) {
   return frames < 1.0 ? 1 : frames > 1e8 ? 100000000 : static_cast<int>(frames);
 }
 
-Status check_common(double variance_kept, double peak_threshold, double min_variance) {
+Status check_common(double variance_kept, double peak_ratio, double peak_threshold, double min_variance) {
   if (!(std::isfinite(variance_kept) && variance_kept > 0.0 && variance_kept <= 1.0)) {
     return make_error(ErrorKind::usage, "segment variance share {} is not in (0, 1]",
                       variance_kept);
+  }
+  if (!(peak_ratio == 0.0 || (std::isfinite(peak_ratio) && peak_ratio > 1.0 && peak_ratio <= 1000.0))) {
+    return make_error(ErrorKind::usage, "segment peak ratio {} is not 0 (use the threshold) or above 1 (at most 1000)",
+                      peak_ratio);
   }
   if (!(std::isfinite(peak_threshold) && peak_threshold > 0.0)) {
     return make_error(ErrorKind::usage, "segment peak threshold {} is not positive",
@@ -85,7 +89,7 @@ Status SegmentSettings::validate() const {
     return make_error(ErrorKind::usage, "segment step of {} s is longer than its windows",
                       step_s);
   }
-  return check_common(variance_kept, peak_threshold, min_variance);
+  return check_common(variance_kept, peak_ratio, peak_threshold, min_variance);
 }
 
 PpcaWindows PpcaWindows::from(const SegmentSettings& settings, double fps) {
@@ -94,6 +98,7 @@ PpcaWindows PpcaWindows::from(const SegmentSettings& settings, double fps) {
   windows.test_frames = frames_for(settings.test_window_s, fps);
   windows.step_frames = frames_for(settings.step_s, fps);
   windows.variance_kept = settings.variance_kept;
+  windows.peak_ratio = settings.peak_ratio;
   windows.peak_threshold = settings.peak_threshold;
   windows.min_variance = settings.min_variance;
   return windows;
@@ -110,7 +115,7 @@ Status PpcaWindows::validate() const {
   if (model_frames > kLimit || test_frames > kLimit || step_frames > kLimit) {
     return make_error(ErrorKind::usage, "segment windows of more than {} frames", kLimit);
   }
-  return check_common(variance_kept, peak_threshold, min_variance);
+  return check_common(variance_kept, peak_ratio, peak_threshold, min_variance);
 }
 
 Expected<SegmentInput> segment_input(const Clip& clip, SegmentRepresentation representation,

@@ -128,6 +128,10 @@ TEST(SegmentSettings, RejectsOutOfRangeValues) {
   EXPECT_TRUE(rejected([](SegmentSettings& s) { s.variance_kept = 1.5; }));
   EXPECT_TRUE(rejected([&](SegmentSettings& s) { s.variance_kept = nan; }));
   EXPECT_TRUE(rejected([](SegmentSettings& s) { s.peak_threshold = 0.0; }));
+  EXPECT_TRUE(rejected([](SegmentSettings& s) { s.peak_ratio = 1.0; }));
+  EXPECT_TRUE(rejected([](SegmentSettings& s) { s.peak_ratio = -3.0; }));
+  EXPECT_TRUE(rejected([&](SegmentSettings& s) { s.peak_ratio = inf; }));
+  EXPECT_FALSE(rejected([](SegmentSettings& s) { s.peak_ratio = 0.0; }));
   EXPECT_TRUE(rejected([&](SegmentSettings& s) { s.peak_threshold = inf; }));
   EXPECT_TRUE(rejected([](SegmentSettings& s) { s.min_variance = 0.0; }));
   EXPECT_TRUE(rejected([&](SegmentSettings& s) { s.min_variance = nan; }));
@@ -257,18 +261,22 @@ TEST(SegmentFeatures, SegmentsAreNoShorterThanTheWindowsOnNoisyData) {
     for (int i = 0; i < 12; ++i) position[i] += 0.01 * normal();
     x.row(f) = position.cast<float>().transpose();
   }
-  PpcaWindows windows;
-  windows.peak_threshold = 1.0;  // cut eagerly
-  auto segments = segment_features(x, windows);
-  ASSERT_TRUE(segments) << segments.error().describe();
-  expect_tiling(*segments, 3000);
-  EXPECT_GT(segments->size(), 1u);
-  for (std::size_t i = 0; i < segments->size(); ++i) {
-    const int frames = (*segments)[i].frames();
-    if (i + 1 < segments->size()) {
-      EXPECT_GE(frames, windows.model_frames + windows.step_frames);
-    } else {
-      EXPECT_GE(frames, windows.test_frames + windows.step_frames);
+  for (const double ratio : {0.0, 1.01}) {
+    SCOPED_TRACE(ratio);
+    PpcaWindows windows;
+    windows.peak_ratio = ratio;    // 0: by R
+    windows.peak_threshold = 1.0;  // cut eagerly
+    auto segments = segment_features(x, windows);
+    ASSERT_TRUE(segments) << segments.error().describe();
+    expect_tiling(*segments, 3000);
+    EXPECT_GT(segments->size(), 1u);
+    for (std::size_t i = 0; i < segments->size(); ++i) {
+      const int frames = (*segments)[i].frames();
+      if (i + 1 < segments->size()) {
+        EXPECT_GE(frames, windows.model_frames + windows.step_frames);
+      } else {
+        EXPECT_GE(frames, windows.test_frames + windows.step_frames);
+      }
     }
   }
 }
