@@ -79,7 +79,7 @@ const ModelSet& gplvm_set() {
       for (int q = 0; q < built->size(); q += 8) {
         RankOptions options;
         options.top_n = 0;
-        auto ranked = rank(built->model(q), *built, **metric, options);
+        auto ranked = rank(built->as_query(q), *built, **metric, options);
         if (!ranked) continue;
         for (const Match& m : *ranked) {
           if (m.index != q) all.push_back(m.distance);
@@ -90,7 +90,7 @@ const ModelSet& gplvm_set() {
       for (int q = 0; q < built->size(); ++q) {
         RankOptions options;
         options.top_n = 3;
-        auto ranked = rank(built->model(q), *built, **metric, options);
+        auto ranked = rank(built->as_query(q), *built, **metric, options);
         if (!ranked || ranked->empty()) continue;
         first += ranked->front().index == q;
         for (const Match& m : *ranked) top3 += m.index == q;
@@ -121,7 +121,7 @@ void BM_GplvmQuery(benchmark::State& state, const std::string& method, bool jvh)
   options.jvh = jvh;
   int q = 0;
   for (auto _ : state) {
-    auto ranked = rank(set.model(q), set, **metric, options);
+    auto ranked = rank(set.as_query(q), set, **metric, options);
     benchmark::DoNotOptimize(ranked);
     q = (q + 17) % set.size();
   }

@@ -25,17 +25,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 double model_bytes(const ModelSet& set) {
-  double bytes = 0;
-  for (int b = 0; b < set.size(); ++b) {
-    const auto& m = set.model(b);
-    bytes += static_cast<double>(m.features.size()) * 4 + static_cast<double>(m.pca.basis.size() + m.pca.mean.size() +
-                                                                              m.pca.variances.size()) * 4 +
-             static_cast<double>(m.velocity_histogram.size()) * 4;
-  }
-  bytes += static_cast<double>(set.bases().size() + set.means().size() + set.sampled().size() +
-                                 set.lane_bases_floats()) * 4;
-  bytes += static_cast<double>(set.histograms().size() + set.histogram_roots().size()) * 4;
-  return bytes;
+  // Every array the set keeps (the behaviours' features, means and histograms among them).
+  const ModelSetArrays a = set.arrays();
+  const std::size_t floats = a.bases.size() + a.means.size() + a.histograms.size() + a.roots.size() +
+                             a.lane_bases.size() + a.lane_probes.size() + a.sampled.size() + a.features.size();
+  return static_cast<double>(floats) * 4 +
+         static_cast<double>(a.sample_offsets.size() + a.ranks.size()) * 4 +
+         static_cast<double>(a.feature_offsets.size()) * 8;
 }
 
 // The paper's times per query, seconds: Table 3 (Matlab, small database) and Table 4
@@ -86,7 +82,7 @@ Expected<ModelSet> grow_model_set(const ModelSet& set, int count, std::uint64_t 
   models.reserve(static_cast<std::size_t>(count));
   SeededRandom random(seed);
   for (int i = 0; i < count; ++i) {
-    const RetrievalModel& source = set.model(i % set.size());
+    const ModelView source = set.model(i % set.size());
     if (i < set.size()) {
       models.push_back(set.as_query(i));
       continue;

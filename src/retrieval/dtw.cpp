@@ -166,7 +166,7 @@ class DtwQuery final : public PreparedQuery {
   bool lower_bounds_part(std::span<double> out, int begin, int end) const override {
     const int n = static_cast<int>(query_.rows());
     for (int b = begin; b < end; ++b) {
-      const FeatureMatrix& target = set_.model(b).features;
+      const auto target = set_.model(b).features;
       const DtwBand cells = dtw_band(n, static_cast<int>(target.rows()), band_);
       auto& rows = rows_[static_cast<std::size_t>(b)];
       rows = dtw_row_bounds(query_, target, cells, weights_ptr());
@@ -178,7 +178,7 @@ class DtwQuery final : public PreparedQuery {
   }
 
   double distance(int b, double abandon_above) const override {
-    const FeatureMatrix& target = set_.model(b).features;
+    const auto target = set_.model(b).features;
     const DtwBand cells = dtw_band(static_cast<int>(query_.rows()), static_cast<int>(target.rows()), band_);
     const std::vector<double>* rows =
         rows_.size() == static_cast<std::size_t>(set_.size()) ? &rows_[static_cast<std::size_t>(b)] : nullptr;

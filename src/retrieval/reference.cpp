@@ -19,7 +19,7 @@ Eigen::VectorXd root_weights(const Eigen::VectorXf* weights) {
 
 // Eq. 1 with every dimension scaled by sqrt(w), for each listed row: distance of x to
 // the affine subspace mean + span(basis), by an explicit projector.
-double max_error(const FeatureMatrix& frames, const std::vector<int>& rows, const Eigen::MatrixXd& basis,
+double max_error(const Eigen::Ref<const FeatureMatrix>& frames, const std::vector<int>& rows, const Eigen::MatrixXd& basis,
                  const Eigen::VectorXd& mean, const Eigen::VectorXd& root) {
   const Eigen::MatrixXd h = root.asDiagonal() * basis;
   const Eigen::MatrixXd projector = h * h.completeOrthogonalDecomposition().pseudoInverse();
@@ -31,7 +31,7 @@ double max_error(const FeatureMatrix& frames, const std::vector<int>& rows, cons
   return worst;
 }
 
-std::vector<int> all_rows(const FeatureMatrix& frames) {
+std::vector<int> all_rows(const Eigen::Ref<const FeatureMatrix>& frames) {
   return sample_frames(static_cast<int>(frames.rows()), static_cast<int>(frames.rows()), 0);
 }
 
@@ -43,14 +43,14 @@ Eigen::MatrixXd subspace(const PcaModel& pca, int d) {
 
 double reference_distance(std::string_view metric, const RetrievalModel& query, const ModelSet& set,
                           int b, const RetrievalSettings& settings, const Eigen::VectorXf* weights) {
-  const RetrievalModel& target = set.model(b);
+  const ModelView target = set.model(b);
   const int d = settings.subspace_dims;
   const Eigen::VectorXd root = root_weights(weights);
   // The behaviour's subspace as the set keeps it (its model keeps only the mean).
   const Eigen::MatrixXd h = set.bases().middleCols(static_cast<Eigen::Index>(b) * set.subspace_dims(),
                                                    std::min(d, set.rank(b))).cast<double>();
   const Eigen::MatrixXd q = subspace(query.pca, d);
-  const Eigen::VectorXd hm = target.pca.mean.cast<double>(), qm = query.pca.mean.cast<double>();
+  const Eigen::VectorXd hm = target.mean.cast<double>(), qm = query.pca.mean.cast<double>();
   if (metric == "sm-pca") return max_error(query.features, all_rows(query.features), h, hm, root);
   if (metric == "dspm-pca") {
     const int nq = static_cast<int>(query.features.rows()), nh = static_cast<int>(target.features.rows());
