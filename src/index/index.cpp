@@ -1,6 +1,10 @@
 #include "index/index.hpp"
 
+#include <chrono>
 #include <climits>
+#include <random>
+
+#include <unistd.h>
 
 #include "core/hash.hpp"
 #include "index/index_rows.hpp"
@@ -22,6 +26,33 @@ double clip_fps(RowReader& reader, int column) {
 
 }  // namespace
 
+Status renew_content_token(const sql::Database& db) {
+  std::random_device device;
+  const std::uint64_t token = (std::uint64_t{device()} << 32 ^ device()) ^
+                              static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count()) ^
+                              (static_cast<std::uint64_t>(::getpid()) << 17);
+  auto set = db.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES ('content_token', ?)");
+  if (!set) return set.take_error();
+  set->bind(1, hex64(token));
+  return set->run();
+}
+
+Expected<std::optional<std::string>> Index::content_token() const {
+  auto query = db_.prepare("SELECT value FROM meta WHERE key = 'content_token'");
+  if (!query) return query.take_error();
+  auto row = query->step();
+  if (!row) return row.take_error();
+  if (!*row) return std::optional<std::string>{};
+  return std::optional<std::string>{query->column_text(0)};
+}
+
+Status Index::ensure_content_token() {
+  auto token = content_token();
+  if (!token) return token.take_error();
+  if (*token) return ok();
+  return sql::transaction(db_, [&]() -> Status { return renew_content_token(db_); });
+}
+
 Expected<std::optional<std::string>> Index::clip_hash(const std::string& path) const {
   auto query = db_.prepare("SELECT content_hash FROM clips WHERE path = ?");
   if (!query) return query.take_error();
@@ -35,6 +66,7 @@ Expected<std::optional<std::string>> Index::clip_hash(const std::string& path) c
 Expected<std::int64_t> Index::put_clip(const ClipRecord& record) {
   std::int64_t clip_id = 0;
   const auto status = sql::transaction(db_, [&]() -> Status {
+    if (auto renewed = renew_content_token(db_); !renewed) return renewed;
     auto remove = db_.prepare("DELETE FROM clips WHERE path = ?");
     if (!remove) return remove.take_error();
     remove->bind(1, record.clip.path);
@@ -103,10 +135,13 @@ Expected<std::int64_t> Index::put_clip(const ClipRecord& record) {
 }
 
 Status Index::remove_clip(const std::string& path) {
-  auto remove = db_.prepare("DELETE FROM clips WHERE path = ?");
-  if (!remove) return remove.take_error();
-  remove->bind(1, path);
-  return remove->run();
+  return sql::transaction(db_, [&]() -> Status {
+    if (auto renewed = renew_content_token(db_); !renewed) return renewed;
+    auto remove = db_.prepare("DELETE FROM clips WHERE path = ?");
+    if (!remove) return remove.take_error();
+    remove->bind(1, path);
+    return remove->run();
+  });
 }
 
 Expected<std::vector<ClipEntry>> Index::clips() const {
@@ -267,10 +302,13 @@ Status Index::set_query_skeleton(const std::string& skeleton_name) {
     return make_error(ErrorKind::usage, "no skeleton named '{}' in the index", skeleton_name);
   }
   exists = sql::Statement{};
-  auto set = db_.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES ('query_skeleton', ?)");
-  if (!set) return set.take_error();
-  set->bind(1, skeleton_name);
-  return set->run();
+  return sql::transaction(db_, [&]() -> Status {
+    if (auto renewed = renew_content_token(db_); !renewed) return renewed;
+    auto set = db_.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES ('query_skeleton', ?)");
+    if (!set) return set.take_error();
+    set->bind(1, skeleton_name);
+    return set->run();
+  });
 }
 
 }  // namespace ps

@@ -100,6 +100,14 @@ class Index {
   double feature_fps() const { return feature_fps_; }
   const std::filesystem::path& path() const { return db_.path(); }
 
+  // meta.content_token: a random value renewed in the same transaction as every change
+  // of clips, behaviours, GP-LVM models or the query skeleton, so that a precomputed
+  // query file (app/query_file.hpp) can tell cheaply whether it was built from this
+  // content. None in an index no import of this version has written yet.
+  Expected<std::optional<std::string>> content_token() const;
+  // Writes one when there is none (import does, so that an unchanged index gets one).
+  Status ensure_content_token();
+
   // The stored content hash of a clip by source path, if it is in the index.
   Expected<std::optional<std::string>> clip_hash(const std::string& path) const;
   // Replaces any clip with the same path, in one transaction. Returns the clip id.

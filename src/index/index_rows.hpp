@@ -50,6 +50,11 @@ class RowReader {
 // FNV-1a's steps are bijections, so any change of a single byte changes it.
 std::int64_t row_checksum(std::span<const std::int64_t> shape, std::span<const std::span<const std::byte>> blobs);
 
+// Writes a new meta.content_token inside the caller's transaction (every change of
+// the index's content does): random, so that no two contents of any index share one
+// (a counter would repeat after `import --rebuild`). index.hpp's content_token.
+Status renew_content_token(const sql::Database& db);
+
 // meta.feature_fps: a decimal number of frames per second in (0, 1000].
 Expected<double> parse_feature_fps(std::string_view text, std::string_view file);
 
