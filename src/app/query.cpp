@@ -5,6 +5,11 @@
 #include <climits>
 #include <optional>
 
+#include <cstdio>
+
+#include <unistd.h>
+
+#include "app/query_file.hpp"
 #include "core/worker_pool.hpp"
 #include "features/resample.hpp"
 #include "io/motion_file.hpp"
@@ -18,6 +23,34 @@ Expected<std::shared_ptr<const QuerySkeleton>> LoadedIndex::take_skeleton() cons
   return make_error(ErrorKind::usage,
                     "the index has no human skeleton to retarget the puppet to; import clips first");
 }
+
+namespace {
+
+// Every behaviour's rows from the index, as a ModelSet (the path without a query file).
+Expected<ModelSet> build_model_set(const Index& index, const std::vector<BehaviorEntry>& behaviors,
+                                   const std::unordered_map<std::int64_t, GplvmParams>& gplvm,
+                                   const RetrievalSettings& settings) {
+  std::vector<RetrievalModel> models;
+  models.reserve(behaviors.size());
+  for (const auto& behavior : behaviors) {
+    auto data = index.behavior_data(behavior.id);
+    if (!data) return data.take_error();
+    std::shared_ptr<const GplvmModel> latent;
+    if (const auto it = gplvm.find(behavior.id); it != gplvm.end()) {
+      auto model = build_gplvm_model(data->features, it->second);
+      if (!model) {
+        return with_context(model.take_error(), fmt::format("behaviour {}", behavior.id),
+                            index.path().string());
+      }
+      latent = std::make_shared<const GplvmModel>(std::move(*model));
+    }
+    models.push_back(RetrievalModel{std::move(data->features), std::move(data->pca),
+                                    std::move(data->velocity_histogram), std::move(latent)});
+  }
+  return ModelSet::build(std::move(models), settings);
+}
+
+}  // namespace
 
 Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings) {
   LoadedIndex loaded;
@@ -60,26 +93,36 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
   // GP-LVM metrics refuse a set that lacks any, naming `import --gplvm`).
   auto gplvm = index.gplvm_models("");
   if (!gplvm) return gplvm.take_error();
-  std::vector<RetrievalModel> models;
-  models.reserve(behaviors->size());
-  for (const auto& behavior : *behaviors) {
-    auto data = index.behavior_data(behavior.id);
-    if (!data) return data.take_error();
-    std::shared_ptr<const GplvmModel> latent;
-    if (const auto it = gplvm->find(behavior.id); it != gplvm->end()) {
-      auto model = build_gplvm_model(data->features, it->second);
-      if (!model) {
-        return with_context(model.take_error(), fmt::format("behaviour {}", behavior.id),
-                            index.path().string());
-      }
-      latent = std::make_shared<const GplvmModel>(std::move(*model));
-    }
-    models.push_back(RetrievalModel{std::move(data->features), std::move(data->pca),
-                                    std::move(data->velocity_histogram), std::move(latent)});
+  // The precomputed query file when it was built from this content (query_file.hpp);
+  // not for GP-LVM models, which it does not hold.
+  std::optional<QueryFileKey> key;
+  if (gplvm->empty()) {
+    auto token = index.content_token();
+    if (!token) return token.take_error();
+    if (*token) key = query_file_key(**token, behaviors_fingerprint(*behaviors), index.feature_fps(), settings);
   }
-  auto set = ModelSet::build(std::move(models), settings);
-  if (!set) return set.take_error();
-  loaded.set = std::make_unique<ModelSet>(std::move(*set));
+  const auto file = query_file_path(index.path());
+  if (key) {
+    auto mapped = open_query_file(file, *key);
+    if (mapped) {
+      loaded.set = std::make_unique<ModelSet>(std::move(*mapped));
+    } else if (mapped.error().kind != ErrorKind::io) {  // an absent file needs no word
+      std::fprintf(stderr, "puppetsearch: not using %s; loading from the index\n", mapped.error().describe().c_str());
+    }
+  }
+  if (!loaded.set) {
+    auto set = build_model_set(index, *behaviors, *gplvm, settings);
+    if (!set) return set.take_error();
+    loaded.set = std::make_unique<ModelSet>(std::move(*set));
+    // Where the index's folder can be written, for the next load.
+    const auto folder = index.path().has_parent_path() ? index.path().parent_path() : std::filesystem::path(".");
+    if (key && ::access(folder.c_str(), W_OK) == 0) {
+      if (auto written = write_query_file(file, *key, *loaded.set); !written) {
+        std::fprintf(stderr, "puppetsearch: %s\n", written.error().describe().c_str());
+      }
+    }
+  }
+
   loaded.behaviors = std::move(*behaviors);
   if (first) {
     loaded.query_skeleton = loaded.groups.front().query;

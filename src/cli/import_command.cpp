@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "app/import.hpp"
+#include "app/query.hpp"
 #include "cli/commands.hpp"
 #include "features/feature_joints.hpp"
 
@@ -140,6 +141,15 @@ Run add_import_command(CLI::App& app) {
       auto index = Index::open(settings.db, true);
       if (!index) return report(index.error());
       if (auto set = index->set_query_skeleton(args->query_skeleton); !set) return report(set.error());
+    }
+    // The precomputed query file (app/query_file.hpp), so that queries map it rather
+    // than rebuild every behaviour's model from the rows; an empty index has none.
+    {
+      auto index = Index::open(settings.db, true);
+      if (!index) return report(index.error());
+      if (auto token = index->ensure_content_token(); !token) return report(token.error());
+      auto loaded = load_index(*index, RetrievalSettings{});
+      if (!loaded && loaded.error().kind != ErrorKind::usage) return report(loaded.error());
     }
     std::fprintf(stderr,
                  "import: %d files: %d imported (%d behaviours, %lld frames), %d unchanged, "
