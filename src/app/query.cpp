@@ -106,6 +106,7 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
     auto mapped = open_query_file(file, *key);
     if (mapped) {
       loaded.set = std::make_unique<ModelSet>(std::move(*mapped));
+      loaded.from_query_file = true;
     } else if (mapped.error().kind != ErrorKind::io) {  // an absent file needs no word
       std::fprintf(stderr, "puppetsearch: not using %s; loading from the index\n", mapped.error().describe().c_str());
     }

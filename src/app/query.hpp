@@ -46,6 +46,9 @@ struct LoadedIndex {
   // without a mapping), so an example clip of an imported rig maps as it did.
   std::map<std::string, JointMapping> stored_mappings;
   double feature_fps = 30.0;
+  // Whether the set views the precomputed query file (app/query_file.hpp) rather than
+  // being built from the index's rows.
+  bool from_query_file = false;
 
   // The query skeleton, or the error that explains why there is none.
   Expected<std::shared_ptr<const QuerySkeleton>> take_skeleton() const;

@@ -24,6 +24,9 @@ enum Section : int {
   kBases, kMeans, kHistograms, kRoots, kLaneBases, kLaneProbes, kSampled,
   kSampleOffsets, kRanks, kFeatures, kFeatureOffsets, kSections
 };
+constexpr std::array<const char*, kSections> kSectionNames = {
+    "bases", "means", "histograms", "histogram roots", "lane bases", "lane probes", "sampled frames",
+    "sample offsets", "ranks", "features", "feature offsets"};
 constexpr std::uint64_t kAlign = 64;
 constexpr char kMagic[8] = {'P', 'S', 'Q', 'U', 'E', 'R', 'Y', '\0'};
 
@@ -87,7 +90,8 @@ bool key_matches(const Header& h, const QueryFileKey& key, std::string& why) {
   } else if (h.feature_fps != key.feature_fps) {
     why = "it was built for another frame rate";
   } else if (h.dims != key.subspace_dims || h.samples != key.samples || h.seed != key.seed) {
-    why = fmt::format("it was built for subspace dimensions {}, samples {}, seed {}", h.dims, h.samples, h.seed);
+    why = fmt::format("it was built for subspace dimensions {}, samples {}, seed {} (wanted {}, {}, {})", h.dims,
+                      h.samples, h.seed, key.subspace_dims, key.samples, key.seed);
   }
   return why.empty();
 }
@@ -216,11 +220,13 @@ Expected<ModelSet> open_query_file(const std::filesystem::path& path, const Quer
   for (int s = 0; s < kSections; ++s) {
     const auto& entry = h.sections[static_cast<std::size_t>(s)];
     if (entry.offset % kAlign != 0 || entry.offset > bytes || entry.bytes > bytes - entry.offset) {
-      return file_error(ErrorKind::bad_input, file, "damaged: section {} lies outside the file", s);
+      return file_error(ErrorKind::bad_input, file, "damaged: section {} lies outside the file",
+                        kSectionNames[static_cast<std::size_t>(s)]);
     }
     sections[static_cast<std::size_t>(s)] = {base + entry.offset, static_cast<std::size_t>(entry.bytes)};
     if (checked_at_open(s) && bytes_hash(base + entry.offset, entry.bytes) != entry.checksum) {
-      return file_error(ErrorKind::bad_input, file, "damaged: section {} checksum mismatch", s);
+      return file_error(ErrorKind::bad_input, file, "damaged: {} checksum mismatch",
+                        kSectionNames[static_cast<std::size_t>(s)]);
     }
   }
   const auto floats = [&](int s) {
