@@ -52,7 +52,8 @@ Expected<ModelSet> build_model_set(const Index& index, const std::vector<Behavio
 
 }  // namespace
 
-Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings) {
+Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings,
+                                 const LoadOptions& options) {
   LoadedIndex loaded;
   loaded.feature_fps = index.feature_fps();
   auto behaviors = index.behaviors();
@@ -96,7 +97,7 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
   // The precomputed query file when it was built from this content (query_file.hpp);
   // not for GP-LVM models, which it does not hold.
   std::optional<QueryFileKey> key;
-  if (gplvm->empty()) {
+  if (gplvm->empty() && options.use_query_file) {
     auto token = index.content_token();
     if (!token) return token.take_error();
     if (*token) key = query_file_key(**token, behaviors_fingerprint(*behaviors), index.feature_fps(), settings);

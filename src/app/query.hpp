@@ -53,7 +53,13 @@ struct LoadedIndex {
   // The query skeleton, or the error that explains why there is none.
   Expected<std::shared_ptr<const QuerySkeleton>> take_skeleton() const;
 };
-Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings);
+// use_query_file false: from the index's rows, neither reading nor writing the query
+// file (bench compares the two).
+struct LoadOptions {
+  bool use_query_file = true;
+};
+Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings,
+                                 const LoadOptions& options = {});
 
 // Bad input naming `source` when a query (`what`: "take", "example") of `seconds` is
 // longer than kMaxQuerySeconds: checked before any resampling.

@@ -3,10 +3,13 @@
 // the straightforward Eigen implementation timed in the same run.
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
 #include <memory>
 
+#include "app/query_file.hpp"
 #include "cli/commands.hpp"
+#include "eval/measure.hpp"
 #include "eval/bench_run.hpp"
 #include "eval/puppeteer.hpp"
 #include "io/motion_file.hpp"
@@ -70,6 +73,9 @@ Run add_bench_command(CLI::App& app) {
   command->add_flag("--load", args->settings.loaded,
                     "also time every thread count beside a busy process pinned to each other core "
                     "(started and stopped by bench, at most 2 minutes each): rows marked 'N busy'");
+  command->add_flag("--startup", args->settings.startup,
+                    "also time start-up: loading the index from its rows and from its query file, and opening a "
+                    "query file of the (grown) set with its first and later queries and resident memory");
   command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
   command->add_flag("--json", args->json,
                     "print a JSON array of {method, jvh, exact, threads, behaviors, busy_processes, median_ms, rank_median_ms, rank_speedup, baseline_median_ms}");
@@ -81,6 +87,28 @@ Run add_bench_command(CLI::App& app) {
     if (!index) return report(index.error());
     auto loaded = load_index(*index, args->settings.retrieval);
     if (!loaded) return report(loaded.error());
+    // Whole loads, each from cold files, as a new process would find them.
+    std::optional<double> load_rows_ms, load_file_ms;
+    double load_rows_rss = 0, load_file_rss = 0;
+    if (args->settings.startup) {
+      for (const bool use_file : {false, true}) {
+        for (const std::filesystem::path& file : {std::filesystem::path(args->db), query_file_path(args->db)}) static_cast<void>(drop_cached_pages(file));
+        const double rss = resident_mb();
+        const auto start = std::chrono::steady_clock::now();
+        auto reopened = Index::open(args->db, false);
+        if (!reopened) return report(reopened.error());
+        auto timed = load_index(*reopened, args->settings.retrieval, LoadOptions{use_file});
+        if (!timed) return report(timed.error());
+        const double ms = ms_since(start);
+        if (!use_file) {
+          load_rows_ms = ms;
+          load_rows_rss = resident_mb() - rss;
+        } else if (timed->from_query_file) {
+          load_file_ms = ms;
+          load_file_rss = resident_mb() - rss;
+        }
+      }
+    }
     std::vector<std::filesystem::path> takes(args->takes.begin(), args->takes.end());
     std::filesystem::path scratch;
     if (takes.empty()) {
@@ -106,6 +134,10 @@ Run add_bench_command(CLI::App& app) {
       std::filesystem::remove_all(scratch, ec);
     }
     if (!result) return report(result.error());
+    result->load_rows_ms = load_rows_ms;
+    result->load_file_ms = load_file_ms;
+    result->load_rows_rss_mb = load_rows_rss;
+    result->load_file_rss_mb = load_file_rss;
     const std::string text = args->json ? bench_json(*result) : bench_table(*result);
     std::fputs(text.c_str(), stdout);
     return 0;

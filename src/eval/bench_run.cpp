@@ -283,6 +283,12 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     }
     if (progress) progress(++done, total);
   }
+  if (settings.startup) {
+    auto open_rows = time_open(index, *set, takes, settings.methods, settings.retrieval,
+                               std::filesystem::temp_directory_path());
+    if (!open_rows) return open_rows.take_error();
+    report.open_rows = std::move(*open_rows);
+  }
   if (!ceiling.empty()) {
     report.ceiling_speedup = median(ceiling);
     report.ceiling_pairs = static_cast<int>(ceiling.size());
@@ -313,6 +319,13 @@ std::string bench_table(const BenchReport& report) {
         "at the time.\n\n",
         *report.ceiling_speedup, report.most_threads, report.ceiling_pairs);
   }
+  if (report.load_rows_ms && report.load_file_ms) {
+    out += fmt::format(
+        "Loading the index (open, behaviours, skeleton groups, ranking data; files' pages dropped from the page "
+        "cache first): from its rows {:.1f} ms (+{:.1f} MB resident), from the query file {:.1f} ms (+{:.1f} MB).\n\n",
+        *report.load_rows_ms, report.load_rows_rss_mb, *report.load_file_ms, report.load_file_rss_mb);
+  }
+  if (!report.open_rows.empty()) out += open_table(report.open_rows) + "\n";
   out += "| method | threads | machine | median ms | of which ranking ms | ranking vs 1st thread count | reference ms | speed-up | paper |\n"
          "|---|---:|---|---:|---:|---:|---:|---:|---|\n";
   for (const auto& row : report.rows) {

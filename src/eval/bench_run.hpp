@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "app/query.hpp"
+#include "eval/bench_open.hpp"
 
 namespace ps {
 
@@ -28,6 +29,8 @@ struct BenchSettings {
   // Also time every thread count again beside busy processes on the other cores
   // (BusyLoad), as the user's machine is when a build or a browser runs.
   bool loaded = false;
+  // Also time start-up from a query file of the (grown) set: eval/bench_open.hpp.
+  bool startup = false;
   RetrievalSettings retrieval;
 };
 
@@ -62,6 +65,12 @@ struct BenchReport {
   int ceiling_pairs = 0;
   int most_threads = 1;  // of the thread counts timed
   std::vector<BenchRow> rows;
+  std::vector<OpenRow> open_rows;  // with BenchSettings::startup
+  // With it, bench_command's whole loads of the index (open, behaviours, groups, set),
+  // ms: from the rows, and from the query file (each with its files' pages dropped
+  // from the page cache first).
+  std::optional<double> load_rows_ms, load_file_ms;
+  double load_rows_rss_mb = 0, load_file_rss_mb = 0;  // VmRSS growth of each load
 };
 
 // Perturbed copies of the set's behaviours until it has `count` (the first
