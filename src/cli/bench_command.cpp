@@ -138,6 +138,7 @@ Run add_bench_command(CLI::App& app) {
     result->load_file_ms = load_file_ms;
     result->load_rows_rss_mb = load_rows_rss;
     result->load_file_rss_mb = load_file_rss;
+    result->load_behaviors = loaded->set->size();
     const std::string text = args->json ? bench_json(*result) : bench_table(*result);
     std::fputs(text.c_str(), stdout);
     return 0;

@@ -17,6 +17,7 @@ namespace ps {
 
 struct OpenRow {
   std::string method;
+  bool cold = true;  // the file's pages dropped from the page cache before the open
   int behaviors = 0;
   double file_mb = 0;
   double open_ms = 0;         // mapping and checking the file, cold

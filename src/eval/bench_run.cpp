@@ -321,9 +321,10 @@ std::string bench_table(const BenchReport& report) {
   }
   if (report.load_rows_ms && report.load_file_ms) {
     out += fmt::format(
-        "Loading the index (open, behaviours, skeleton groups, ranking data; files' pages dropped from the page "
-        "cache first): from its rows {:.1f} ms (+{:.1f} MB resident), from the query file {:.1f} ms (+{:.1f} MB).\n\n",
-        *report.load_rows_ms, report.load_rows_rss_mb, *report.load_file_ms, report.load_file_rss_mb);
+        "Loading the index as it is, {} behaviours (open, behaviours, skeleton groups, ranking data; files' pages "
+        "dropped from the page cache first): from its rows {:.1f} ms (+{:.1f} MB resident), from the query file "
+        "{:.1f} ms (+{:.1f} MB).\n\n",
+        report.load_behaviors, *report.load_rows_ms, report.load_rows_rss_mb, *report.load_file_ms, report.load_file_rss_mb);
   }
   if (!report.open_rows.empty()) out += open_table(report.open_rows) + "\n";
   out += "| method | threads | machine | median ms | of which ranking ms | ranking vs 1st thread count | reference ms | speed-up | paper |\n"

@@ -70,7 +70,8 @@ struct BenchReport {
   // ms: from the rows, and from the query file (each with its files' pages dropped
   // from the page cache first).
   std::optional<double> load_rows_ms, load_file_ms;
-  double load_rows_rss_mb = 0, load_file_rss_mb = 0;  // VmRSS growth of each load
+  double load_rows_rss_mb = 0, load_file_rss_mb = 0;
+  int load_behaviors = 0;  // VmRSS growth of each load
 };
 
 // Perturbed copies of the set's behaviours until it has `count` (the first
