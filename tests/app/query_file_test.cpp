@@ -150,7 +150,9 @@ TEST_F(QueryFileTest, ADamagedOrCutShortFileIsNotUsedAndIsWrittenAnew) {
     // Built from the rows: the same arrays (ranked once, the first time).
     EXPECT_EQ(copy(loaded.set->arrays().features), copy(fresh.set->arrays().features));
     EXPECT_EQ(copy(loaded.set->arrays().lane_bases), copy(fresh.set->arrays().lane_bases));
-    if (&damage == &damages.front()) EXPECT_EQ(rankings(loaded), expected);
+    if (&damage == &damages.front()) {
+      EXPECT_EQ(rankings(loaded), expected);
+    }
     EXPECT_EQ(bytes(), good);  // rewritten whole
     EXPECT_TRUE(load().from_query_file);
   }
