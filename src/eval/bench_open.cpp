@@ -113,7 +113,7 @@ std::string open_table(const std::vector<OpenRow>& rows) {
       "Start-up from the query file, with its pages dropped from the page cache first (cold) or left there by the "
       "previous row (cached, as the next process finds them); resident: VmRSS growth since before the open:\n\n"
       "| method | pages | behaviours | file MB | open ms | first query ms | open + first ms | warm query ms | resident MB after "
-      "open / first / warm |\n|---|---:|---:|---:|---:|---:|---:|---|\n";
+      "open / first / warm |\n|---|---|---:|---:|---:|---:|---:|---:|---|\n";
   for (const auto& r : rows) {
     out += fmt::format("| {} | {} | {} | {:.1f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.1f} / {:.1f} / {:.1f} |\n", r.method,
                        r.cold ? "cold" : "cached", r.behaviors, r.file_mb, r.open_ms, r.first_query_ms, r.open_ms + r.first_query_ms,
