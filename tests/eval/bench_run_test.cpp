@@ -105,5 +105,15 @@ TEST_F(BenchRunTest, MethodsOptionTimesOnlyTheNamedMetrics) {
   EXPECT_NE(unknown.err.find("nearest"), std::string::npos) << unknown.err;
 }
 
+TEST_F(BenchRunTest, StartupTimesBothLoadsAndTheGrownSetsQueryFile) {
+  const CliRun bench = run("bench --db " + (dir_ / "index.db").string() +
+                           " --startup --behaviors 300 --methods msm --queries 1 --threads 1 --no-baseline");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  EXPECT_NE(bench.out.find("from its rows"), std::string::npos) << bench.out;
+  EXPECT_NE(bench.out.find("from the query file"), std::string::npos) << bench.out;  // bench's own load wrote it
+  EXPECT_NE(bench.out.find("| msm | cold | 300 |"), std::string::npos) << bench.out;
+  EXPECT_NE(bench.out.find("| msm | cached | 300 |"), std::string::npos) << bench.out;
+}
+
 }  // namespace
 }  // namespace ps
