@@ -46,11 +46,20 @@ struct LoadedIndex {
   // without a mapping), so an example clip of an imported rig maps as it did.
   std::map<std::string, JointMapping> stored_mappings;
   double feature_fps = 30.0;
+  // Whether the set views the precomputed query file (app/query_file.hpp) rather than
+  // being built from the index's rows.
+  bool from_query_file = false;
 
   // The query skeleton, or the error that explains why there is none.
   Expected<std::shared_ptr<const QuerySkeleton>> take_skeleton() const;
 };
-Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings);
+// use_query_file false: from the index's rows, neither reading nor writing the query
+// file (bench compares the two).
+struct LoadOptions {
+  bool use_query_file = true;
+};
+Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings,
+                                 const LoadOptions& options = {});
 
 // Bad input naming `source` when a query (`what`: "take", "example") of `seconds` is
 // longer than kMaxQuerySeconds: checked before any resampling.
