@@ -3,8 +3,10 @@
 // with an SVG plot of the rank distributions.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "cli/commands.hpp"
 #include "core/file.hpp"
@@ -20,6 +22,10 @@ struct EvalArgs {
   std::string methods;
   bool json = false;
   bool no_auto_limbs = false;
+  std::string puppeteer = "angles";
+  std::string level;
+  std::optional<double> partial;
+  bool every_puppeteer = false;
   EvalSettings settings;
   InputOptions input;
 };
@@ -65,9 +71,21 @@ Run add_eval_command(CLI::App& app) {
       ->capture_default_str();
   command->add_option("--methods", args->methods, "comma-separated methods (default: every available one)");
   command->add_flag("--no-auto-limbs", args->no_auto_limbs, "skip the --limbs auto variants");
-  command->add_option("--partial", args->settings.puppeteer.partial_probability,
-                      "probability that the puppeteer performs only one or two limbs")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  command->add_option("--puppeteer", args->puppeteer,
+                      "which simulated puppeteer performs: angles (from the target's joint angles) or "
+                      "effectors (from its hands' and feet's positions, parts repeated, skipped or swapped)")
+      ->capture_default_str();
+  command->add_option("--level", args->level,
+                      "careful (every limb), novice (one or two limbs, larger errors) or, for the effectors "
+                      "puppeteer, loose (a part repeated, skipped or the halves swapped); default: angles "
+                      "mixes careful and partial takes, effectors is careful");
+  command->add_option("--partial", args->partial,
+                      "probability that the angles puppeteer, without --level, performs only one or two limbs "
+                      "[0.5]")
+      ->check(CLI::Range(0.0, 1.0));
+  command->add_flag("--every-puppeteer", args->every_puppeteer,
+                    "run every puppeteer at every level (angles careful and novice, effectors careful, novice "
+                    "and loose) and report each, with a summary table");
   command->add_option("--alpha", args->settings.retrieval.alpha,
                       "eq. 9's alpha for metre-valued distances with Jvh, per square metre")
       ->capture_default_str()->check(CLI::PositiveNumber);
@@ -106,18 +124,49 @@ Run add_eval_command(CLI::App& app) {
         std::fprintf(stderr, "eval: %d of %d targets\n", done, total);
       }
     };
-    auto result = evaluate(*loaded, settings, progress);
-    if (!result) return report(result.error());
-    result->db = std::filesystem::path(args->db).filename().string();
-    const std::string markdown = eval_markdown(*result);
-    const std::string json = eval_json(*result);
+    // One puppeteer, or every puppeteer at every level (chosen before any run, so a bad
+    // name fails before minutes of work).
+    std::vector<PuppeteerChoice> choices;
+    if (args->every_puppeteer) {
+      if (!args->level.empty() || args->partial) {
+        return report(make_error(ErrorKind::usage, "--every-puppeteer runs every level: leave out --level and --partial"));
+      }
+      for (const auto& [name, level] : {std::pair{"angles", "careful"}, std::pair{"angles", "novice"},
+                                        std::pair{"effectors", "careful"}, std::pair{"effectors", "novice"},
+                                        std::pair{"effectors", "loose"}}) {
+        auto choice = choose_puppeteer(name, level);
+        if (!choice) return report(choice.error());
+        choices.push_back(std::move(*choice));
+      }
+    } else {
+      auto choice = choose_puppeteer(args->puppeteer, args->level, args->partial);
+      if (!choice) return report(choice.error());
+      choices.push_back(std::move(*choice));
+    }
+    std::vector<EvalReport> results;
+    for (const auto& choice : choices) {
+      settings.puppeteer = choice;
+      if (choices.size() > 1) std::fprintf(stderr, "eval: the %s puppeteer\n", choice.label().c_str());
+      auto result = evaluate(*loaded, settings, progress);
+      if (!result) return report(result.error());
+      result->db = std::filesystem::path(args->db).filename().string();
+      results.push_back(std::move(*result));
+    }
+    const bool single = results.size() == 1;
+    const std::string markdown = single ? eval_markdown(results.front()) : eval_runs_markdown(results);
+    const std::string json = single ? eval_json(results.front()) : eval_runs_json(results);
     if (!args->out.empty()) {
       const std::filesystem::path out = args->out;
       std::error_code ec;
       std::filesystem::create_directories(out, ec);
       if (ec) return report(file_error(ErrorKind::io, out.string(), "{}", "cannot create the folder: " + ec.message()));
-      for (const auto& [name, text] : {std::pair{"eval.md", markdown}, std::pair{"eval.svg", eval_svg(*result)},
-                                       std::pair{"eval.json", json}}) {
+      std::vector<std::pair<std::string, std::string>> files = {{"eval.md", markdown}, {"eval.json", json}};
+      for (const auto& r : results) {
+        std::string name = single ? "eval" : "eval-" + r.puppeteer;
+        std::replace(name.begin(), name.end(), ' ', '-');
+        files.emplace_back(name + ".svg", eval_svg(r));
+      }
+      for (const auto& [name, text] : files) {
         if (auto written = write_file_atomic(out / name, text); !written) return report(written.error());
       }
     }

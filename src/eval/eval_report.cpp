@@ -56,8 +56,8 @@ const ConfigOutcome* best_config(const EvalReport& report) {
 std::string eval_markdown(const EvalReport& report) {
   std::string out;
   out += fmt::format("# Retrieval with a simulated puppeteer\n\n");
-  out += fmt::format("Index `{}`: {} behaviours, {:.0f} s; {} targets performed", report.db, report.behaviours,
-                     report.database_s, report.targets.size());
+  out += fmt::format("Index `{}`: {} behaviours, {:.0f} s; {} targets performed by the {} puppeteer", report.db,
+                     report.behaviours, report.database_s, report.targets.size(), report.puppeteer);
   if (report.twins > 0) out += fmt::format(" ({} have a second copy in the index, which also counts as a hit)", report.twins);
   out += fmt::format(". Take to features: {:.2f} ms per query (median), retargeted onto {} skeleton group{}.\n\n",
                      report.median_features_ms, report.skeleton_groups, report.skeleton_groups == 1 ? "" : "s");
@@ -177,6 +177,7 @@ std::string eval_svg(const EvalReport& report) {
 std::string eval_json(const EvalReport& report) {
   nlohmann::json out;
   out["db"] = report.db;
+  out["puppeteer"] = report.puppeteer;
   out["behaviors"] = report.behaviours;
   out["database_s"] = report.database_s;
   out["targets"] = report.targets.size();

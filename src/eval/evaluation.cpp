@@ -84,6 +84,7 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
   }
 
   EvalReport report;
+  report.puppeteer = settings.puppeteer.label();
   report.behaviours = index.set->size();
   for (const auto& b : index.behaviors) report.database_s += b.duration_s();
   const auto hits = hit_sets(index.behaviors, report.twins);
@@ -120,7 +121,14 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
       const auto stored = index.stored_mappings.find(skeleton_json(*part->skeleton));
       if (stored != index.stored_mappings.end()) mapping = &stored->second;
     }
-    auto performance = perform(*part, settings.puppeteer, seed, mapping);
+    Expected<Performance> performance = make_error(ErrorKind::usage, "no puppeteer");
+    if (settings.puppeteer.kind == PuppeteerKind::angles) {
+      performance = perform(*part, settings.puppeteer.angles, seed, mapping);
+    } else if (auto effected = perform_effectors(*part, settings.puppeteer.effectors, seed, mapping)) {
+      performance = std::move(effected->performance);
+    } else {
+      performance = effected.take_error();
+    }
     if (!performance) {
       skip(performance.error());
       continue;

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "app/query.hpp"
-#include "eval/puppeteer.hpp"
+#include "eval/puppeteer_choice.hpp"
 
 namespace ps {
 
@@ -35,7 +35,7 @@ struct EvalSettings {
   std::vector<EvalConfig> configs;  // empty: default_eval_configs
   int targets = 0;                  // 0: every behaviour; else a seeded sample of this many
   std::uint64_t seed = 1;           // the sample and every performance
-  PuppeteerSettings puppeteer;
+  PuppeteerChoice puppeteer;       // which puppeteer performs, at which level
   RetrievalSettings retrieval;      // as load_index used
   ReadOptions read;                 // for reading the targets' motion files
   // For fitting the targets' clips; null: each skeleton's mapping stored in the index.
@@ -62,6 +62,7 @@ struct ConfigOutcome {
 
 struct EvalReport {
   std::string db;
+  std::string puppeteer;  // PuppeteerChoice::label()
   int behaviours = 0;
   double database_s = 0;  // total duration of the behaviours
   int twins = 0;          // targets with a second copy in the index
@@ -81,5 +82,10 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
 std::string eval_markdown(const EvalReport& report);
 std::string eval_svg(const EvalReport& report);
 std::string eval_json(const EvalReport& report);
+// Several runs (eval --every-puppeteer): a summary table of every configuration's
+// mean rank and top 10 per run, then each run's report; JSON {"runs": [...]}, each
+// run as eval_json gives it.
+std::string eval_runs_markdown(const std::vector<EvalReport>& reports);
+std::string eval_runs_json(const std::vector<EvalReport>& reports);
 
 }  // namespace ps
