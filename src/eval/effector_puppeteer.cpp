@@ -174,7 +174,8 @@ Expected<EffectorPerformance> perform_effectors(const Clip& target, const Effect
     const double length = upper[limb] + lower[limb];
     const Vec3 bias = settings.effector_bias * length * Vec3(random.normal(), random.normal(), random.normal());
     const double swivel = random.uniform(-settings.swivel_max_deg, settings.swivel_max_deg);
-    const double swivel_sway = random.uniform(0.0, 0.3 * settings.swivel_max_deg);
+    // A moved elbow also wanders about its swivel; a held one stays put.
+    const double swivel_sway = random.uniform(0.0, 0.3 * settings.swivel_max_deg) * (moved[limb] ? 1.0 : 0.0);
     for (int f = 0; f < frames; ++f) {
       const Vec3 source = moved[limb] ? e[static_cast<std::size_t>(f)] : e[static_cast<std::size_t>(middle_frame)];
       const Vec3 goal = mean + reach * (source - mean) + bias;

@@ -119,5 +119,32 @@ TEST_F(EvaluationTest, CommandWritesMarkdownSvgAndJson) {
   EXPECT_EQ(run("eval --db " + (dir_ / "missing.db").string()).status, 4);
 }
 
+TEST_F(EvaluationTest, EveryPuppeteerAtEveryLevel) {
+  const std::string db = (dir_ / "index.db").string();
+  const CliRun every = run("eval --db " + db + " --targets 4 --methods dtw --no-auto-limbs --every-puppeteer --json");
+  ASSERT_EQ(every.status, 0) << every.err;
+  const auto parsed = nlohmann::json::parse(every.out);
+  ASSERT_EQ(parsed["runs"].size(), 5u);
+  std::vector<std::string> labels;
+  for (const auto& r : parsed["runs"]) {
+    labels.push_back(r["puppeteer"].get<std::string>());
+    EXPECT_EQ(r["targets"].get<int>(), 4);
+    EXPECT_EQ(r["configs"].size(), 2u);
+  }
+  EXPECT_EQ(labels, (std::vector<std::string>{"angles careful", "angles novice", "effectors careful",
+                                              "effectors novice", "effectors loose"}));
+  // One run keeps today's JSON, with the puppeteer named.
+  const CliRun one = run("eval --db " + db + " --targets 4 --methods dtw --no-auto-limbs --puppeteer effectors --json");
+  ASSERT_EQ(one.status, 0) << one.err;
+  const auto single = nlohmann::json::parse(one.out);
+  EXPECT_EQ(single["puppeteer"].get<std::string>(), "effectors careful");
+  for (int c = 0; c < 2; ++c) {  // the same performances
+    EXPECT_EQ(single["configs"][c]["mean_rank"], parsed["runs"][2]["configs"][c]["mean_rank"]);
+  }
+  EXPECT_EQ(run("eval --db " + db + " --puppeteer angles --level loose").status, 2);
+  EXPECT_EQ(run("eval --db " + db + " --puppeteer nobody").status, 2);
+  EXPECT_EQ(run("eval --db " + db + " --every-puppeteer --level novice").status, 2);
+}
+
 }  // namespace
 }  // namespace ps
