@@ -197,6 +197,15 @@ std::string eval_json(const EvalReport& report) {
                        {"top10", c.top10},
                        {"median_ms", c.median_ms}});
   }
+  // Each target's ranks (in the order of configs), for breakdowns the tables leave out.
+  auto& targets = out["outcomes"] = nlohmann::json::array();
+  for (const auto& t : report.targets) {
+    targets.push_back({{"behaviour_index", t.behaviour},
+                       {"hold", hold_name(t.hold)},
+                       {"moved_limbs", t.moved_limbs},
+                       {"format", t.format},
+                       {"ranks", t.ranks}});
+  }
   return json_text(out, 2) + "\n";
 }
 
