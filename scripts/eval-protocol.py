@@ -25,10 +25,8 @@ METHODS = "dtw,dspm-pca,msm,sm-pca"
 # Variants of the settings: name -> (extra eval options, methods they concern).
 VARIANTS = {
     "defaults": ([], METHODS),
-    "dtw band 0.1": (["--dtw-band", "0.1"], "dtw"),
-    "dtw band 0.2": (["--dtw-band", "0.2"], "dtw"),
-    "alpha / 2": (["--alpha", "2", "--msm-alpha", "8"], METHODS),
-    "alpha x 2": (["--alpha", "8", "--msm-alpha", "32"], METHODS),
+    "dtw band 0.15": (["--dtw-band", "0.15"], "dtw"),
+    "rank fusion": ([], "fuse-dtw-msm"),
 }
 DEFAULT = ("defaults", "dtw", True, "auto")  # today's default of query and the page
 
@@ -67,6 +65,10 @@ def summary(reports, key):
     return {"mean": statistics.mean(ranks), "median": statistics.median(ranks),
             "top10": sum(r <= 10 for r in ranks) / len(ranks),
             "stage": statistics.mean(stage) if stage else float("nan"), "stage_n": len(stage)}
+
+
+def stage_cell(v):
+    return f"{v['stage']:.2f} ({v['stage_n']})" if v["stage_n"] else "-"
 
 
 def candidates(results):
@@ -125,13 +127,13 @@ def main():
             _score, per_run = side_score(results, c, report_runs, REPORT_SEEDS)
             for (puppeteer, level), v in per_run.items():
                 print(f"| {label(c)} | {puppeteer} {level} | {v['mean']:.2f} | {v['median']:.0f} | "
-                      f"{100 * v['top10']:.0f}% | {v['stage']:.2f} ({v['stage_n']}) |")
+                      f"{100 * v['top10']:.0f}% | {stage_cell(v)} |")
     # Every configuration at the default settings on the held-out seeds, per level.
     print(f"\n### Every configuration, default settings, seeds {REPORT_SEEDS}: mean rank / top 10\n")
     print("| configuration | " + " | ".join(f"{p} {l}" for p, l in RUNS) + " |")
     print("|---|" + "---:|" * len(RUNS))
     for c in all_candidates:
-        if c[0] != "defaults":
+        if c[0] not in ("defaults", "rank fusion"):
             continue
         cells = []
         for run_key in RUNS:

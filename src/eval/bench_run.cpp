@@ -215,8 +215,10 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     auto metric = make_metric(config.method, retrieval);
     if (!metric) return metric.take_error();
     std::optional<double> baseline;
-    // The plain implementations cover the PCA metrics and DTW (retrieval/reference.hpp).
-    const bool has_reference = config.method.find("gplvm") == std::string::npos;
+    // The plain implementations cover the PCA metrics and DTW (retrieval/reference.hpp),
+    // not the GP-LVM ones nor rank fusion.
+    const bool has_reference =
+        config.method.find("gplvm") == std::string::npos && config.method.rfind("fuse-", 0) == std::string::npos;
     if (settings.baseline && has_reference) {
       std::vector<double> times;
       const auto budget_start = Clock::now();

@@ -5,11 +5,11 @@
 #include "core/worker_pool.hpp"
 
 namespace ps {
+namespace {
 
-Expected<std::vector<Match>> rank_groups(const ModelSet& set, std::span<const GroupRange> groups,
-                                         std::span<const RetrievalModel> models,
-                                         const Metric& metric, const RankOptions& options,
-                                         const LimbChoice& limbs) {
+Expected<std::vector<Match>> rank_each_group(const ModelSet& set, std::span<const GroupRange> groups,
+                                             std::span<const RetrievalModel> models, const Metric& metric,
+                                             const RankOptions& options, const LimbChoice& limbs) {
   if (models.empty() || (models.size() > 1 && models.size() != groups.size())) {
     return make_error(ErrorKind::internal, "{} query models for {} behaviour groups", models.size(),
                       groups.size());
@@ -37,6 +37,47 @@ Expected<std::vector<Match>> rank_groups(const ModelSet& set, std::span<const Gr
     }
   }
   return merged;
+}
+
+// Rank fusion (rank_fusion.cpp): each part ranks over every group, the ranks are
+// fused. The best 3k of each part count (every behaviour for a full ranking).
+Expected<std::vector<Match>> rank_fused(const ModelSet& set, std::span<const GroupRange> groups,
+                                        std::span<const RetrievalModel> models, const FusedParts& parts,
+                                        const RankOptions& options, const LimbChoice& limbs) {
+  const int depth = options.top_n > 0 ? std::max(3 * parts.k, options.top_n) : set.size();
+  RankOptions part = options;
+  part.top_n = depth;
+  std::vector<int> pose_rank(static_cast<std::size_t>(set.size()), depth + 1), move_rank = pose_rank;
+  for (auto [metric, ranks] : {std::pair{parts.pose, &pose_rank}, std::pair{parts.move, &move_rank}}) {
+    auto top = rank_each_group(set, groups, models, *metric, part, limbs);
+    if (!top) return top.take_error();
+    for (std::size_t r = 0; r < top->size(); ++r) (*ranks)[static_cast<std::size_t>((*top)[r].index)] = static_cast<int>(r) + 1;
+  }
+  std::vector<Match> fused;
+  for (int b = 0; b < set.size(); ++b) {
+    const auto i = static_cast<std::size_t>(b);
+    if (pose_rank[i] > depth && move_rank[i] > depth && options.top_n > 0) continue;  // below every listed one
+    Match m;
+    m.index = b;
+    m.distance = parts.distance(pose_rank[i], move_rank[i]);
+    m.score = -m.distance;
+    fused.push_back(m);
+  }
+  std::sort(fused.begin(), fused.end(), ranks_before);
+  if (options.top_n > 0 && fused.size() > static_cast<std::size_t>(options.top_n)) {
+    fused.resize(static_cast<std::size_t>(options.top_n));
+  }
+  return fused;
+}
+
+}  // namespace
+
+Expected<std::vector<Match>> rank_groups(const ModelSet& set, std::span<const GroupRange> groups,
+                                         std::span<const RetrievalModel> models,
+                                         const Metric& metric, const RankOptions& options,
+                                         const LimbChoice& limbs) {
+  if (const FusedParts* parts = metric.fused()) return rank_fused(set, groups, models, *parts, options, limbs);
+  return rank_each_group(set, groups, models, metric, options, limbs);
 }
 
 Expected<std::vector<Match>> rank_groups(const ModelSet& set, std::span<const GroupRange> groups,

@@ -41,9 +41,23 @@ class PreparedQuery {
   virtual double distance(int b, double abandon_above) const = 0;
 };
 
+class Metric;
+
+// A metric made of two others fused by ranks (rank_fusion.cpp): rank_groups ranks by
+// each part over every group, then fuses, so that ranks are the whole set's.
+struct FusedParts {
+  const Metric* pose = nullptr;
+  const Metric* move = nullptr;
+  int k = 10;
+  // The fused distance of a behaviour at these ranks (1-based).
+  double distance(int pose_rank, int move_rank) const;
+};
+
 class Metric {
  public:
   virtual ~Metric() = default;
+  // Non-null for a fused metric.
+  virtual const FusedParts* fused() const { return nullptr; }
   virtual std::string_view name() const = 0;
   // alpha of eq. 9 for this metric's distance unit.
   virtual double alpha() const = 0;
@@ -69,5 +83,7 @@ std::unique_ptr<Metric> make_msm_metric(const RetrievalSettings& settings);
 std::unique_ptr<Metric> make_dspm_pca_metric(const RetrievalSettings& settings);
 std::unique_ptr<Metric> make_sm_gplvm_metric(const RetrievalSettings& settings);
 std::unique_ptr<Metric> make_dspm_gplvm_metric(const RetrievalSettings& settings);
+// "fuse-dtw-msm", "fuse-dspm-msm" (rank_fusion.cpp); null for another name.
+std::unique_ptr<Metric> make_fused_metric(std::string_view name, const RetrievalSettings& settings);
 
 }  // namespace ps

@@ -31,12 +31,15 @@ Status RetrievalSettings::validate() const {
     return make_error(ErrorKind::usage, "GP-LVM alpha must be positive and finite, got {}",
                       gplvm_alpha);
   }
+  if (fusion_k < 1 || fusion_k > 10000) {
+    return make_error(ErrorKind::usage, "fusion k must be in [1, 10000], got {}", fusion_k);
+  }
   return gplvm.validate();
 }
 
 std::span<const std::string_view> metric_names() {
-  static constexpr std::array<std::string_view, 6> kNames = {
-      "dtw", "sm-pca", "msm", "dspm-pca", "sm-gplvm", "dspm-gplvm"};
+  static constexpr std::array<std::string_view, 8> kNames = {
+      "dtw", "sm-pca", "msm", "dspm-pca", "sm-gplvm", "dspm-gplvm", "fuse-dtw-msm", "fuse-dspm-msm"};
   return kNames;
 }
 

@@ -66,12 +66,16 @@ struct RetrievalSettings {
   // (p_metric falls by e at D = 100 nats, a behaviour's distance to itself) lets Jvh
   // reorder only near matches. Not tuned by evaluation.
   double gplvm_alpha = 1e-4;
+  // Rank fusion (rank_fusion.cpp): k of 1 / (k + rank); smaller lets the first few
+  // ranks of either measure weigh more.
+  int fusion_k = 10;
 
   // Usage error naming the first bad field.
   Status validate() const;
 };
 
-// Stable names: "dtw", "sm-pca", "msm", "dspm-pca", "sm-gplvm", "dspm-gplvm".
+// Stable names: "dtw", "sm-pca", "msm", "dspm-pca", "sm-gplvm", "dspm-gplvm",
+// "fuse-dtw-msm", "fuse-dspm-msm".
 std::span<const std::string_view> metric_names();
 
 }  // namespace ps

@@ -65,7 +65,11 @@ TEST_F(BenchRunTest, CommandPrintsEveryMethodJvhAndThreadCount) {
     // The ranking is part of the whole path.
     EXPECT_GT(row["rank_median_ms"].get<double>(), 0.0);
     EXPECT_LT(row["rank_median_ms"].get<double>(), row["median_ms"].get<double>());
-    EXPECT_GT(row["baseline_median_ms"].get<double>(), 0.0);
+    if (row["method"].get<std::string>().rfind("fuse-", 0) == 0) {
+      EXPECT_TRUE(row["baseline_median_ms"].is_null());  // rank fusion has no plain implementation
+    } else {
+      EXPECT_GT(row["baseline_median_ms"].get<double>(), 0.0);
+    }
     // The two-thread rows carry the paired speed-up over the one-thread rows.
     ASSERT_TRUE(row.contains("rank_speedup"));
     if (row["threads"].get<int>() == 1) {

@@ -61,7 +61,7 @@ TEST_F(ServerTest, ThePageGetsTheCommandLinesDefaultsAndOnlyAnswerableMethods) {
   EXPECT_EQ(info["defaults"]["top"], defaults.top);
   // This index has no GP-LVM models: the page is not offered what it cannot answer.
   std::vector<std::string> methods = info["methods"];
-  EXPECT_EQ(methods, (std::vector<std::string>{"dtw", "sm-pca", "msm", "dspm-pca"}));
+  EXPECT_EQ(methods, (std::vector<std::string>{"dtw", "sm-pca", "msm", "dspm-pca", "fuse-dtw-msm", "fuse-dspm-msm"}));
   // An empty query body means the CLI's defaults: the same ranking as `query --json`.
   const json list = behaviors();
   const std::string take = take_text_of(list[4]);
