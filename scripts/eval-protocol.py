@@ -129,7 +129,7 @@ def main():
                 print(f"| {label(c)} | {puppeteer} {level} | {v['mean']:.2f} | {v['median']:.0f} | "
                       f"{100 * v['top10']:.0f}% | {stage_cell(v)} |")
     # Every configuration at the default settings on the held-out seeds, per level.
-    print(f"\n### Every configuration, default settings, seeds {REPORT_SEEDS}: mean rank / top 10\n")
+    print(f"\n### Every configuration, default settings (and rank fusion), seeds {REPORT_SEEDS}: mean rank / top 10\n")
     print("| configuration | " + " | ".join(f"{p} {l}" for p, l in RUNS) + " |")
     print("|---|" + "---:|" * len(RUNS))
     for c in all_candidates:
@@ -137,7 +137,7 @@ def main():
             continue
         cells = []
         for run_key in RUNS:
-            v = summary([results[("defaults", run_key, s)] for s in REPORT_SEEDS], c[1:])
+            v = summary([results[(c[0], run_key, s)] for s in REPORT_SEEDS], c[1:])
             cells.append(f"{v['mean']:.2f} / {100 * v['top10']:.0f}%")
         print(f"| {label(c)} | " + " | ".join(cells) + " |")
 
