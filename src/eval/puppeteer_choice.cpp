@@ -48,6 +48,9 @@ Expected<PuppeteerChoice> choose_puppeteer(std::string_view name, std::string_vi
     }
     if (!choice.level) return make_error(ErrorKind::usage, "unknown puppeteer level '{}' (careful, novice or loose)", level);
   }
+  if (partial && (choice.kind == PuppeteerKind::effectors || choice.level)) {
+    return make_error(ErrorKind::usage, "--partial is for the angles puppeteer without a level (a level sets it)");
+  }
   if (choice.kind == PuppeteerKind::effectors) {
     choice.effectors = EffectorPuppeteerSettings::for_level(choice.level.value_or(PuppeteerLevel::careful));
     if (!choice.level) choice.level = PuppeteerLevel::careful;

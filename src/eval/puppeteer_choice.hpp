@@ -32,7 +32,8 @@ struct PuppeteerChoice {
 
 // The settings for a puppeteer name and a level name ("" for the default). An
 // unknown name, or loose order for the angles puppeteer, is a usage error.
-// `partial` overrides the angles puppeteer's partial_probability when it has no level.
+// `partial` overrides the angles puppeteer's partial_probability; with a level or
+// the effectors puppeteer it is a usage error.
 Expected<PuppeteerChoice> choose_puppeteer(std::string_view name, std::string_view level,
                                            std::optional<double> partial = std::nullopt);
 

@@ -86,6 +86,8 @@ TEST(EffectorPuppeteer, RejectsBadSettings) {
   ASSERT_TRUE(angles);
   EXPECT_EQ(angles->angles.partial_probability, 0.25);  // today's default puppeteer, --partial
   EXPECT_EQ(angles->label(), "angles");
+  EXPECT_FALSE(choose_puppeteer("angles", "careful", 0.25));  // the level sets it
+  EXPECT_FALSE(choose_puppeteer("effectors", "", 0.25));
   auto novice = choose_puppeteer("effectors", "novice");
   ASSERT_TRUE(novice);
   EXPECT_EQ(novice->label(), "effectors novice");
