@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "core/atomic_file.hpp"
 #include "core/hash.hpp"
 
 namespace ps {
@@ -155,35 +156,19 @@ Status write_query_file(const std::filesystem::path& path, const QueryFileKey& k
   h.file_bytes = at;
   h.checksum = header_checksum(h);
 
-  auto temp = path;
-  temp += fmt::format(".tmp-{}", ::getpid());
-  std::FILE* file = std::fopen(temp.c_str(), "wb");
-  if (file == nullptr) return file_error(ErrorKind::io, path.string(), "cannot create: {}", std::strerror(errno));
   static constexpr std::array<char, kAlign> kZeros{};
-  bool wrote = std::fwrite(&h, sizeof h, 1, file) == 1;
-  std::uint64_t written = sizeof h;
-  for (int s = 0; s < kSections && wrote; ++s) {
-    const auto& entry = h.sections[static_cast<std::size_t>(s)];
-    wrote = std::fwrite(kZeros.data(), 1, entry.offset - written, file) == entry.offset - written;
-    const auto bytes = sections[static_cast<std::size_t>(s)];
-    wrote = wrote && (bytes.empty() || std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size());
-    written = entry.offset + entry.bytes;
-  }
-  wrote = wrote && std::fwrite(kZeros.data(), 1, h.file_bytes - written, file) == h.file_bytes - written;
-  const bool flushed = wrote && std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
-  const int saved_errno = errno;
-  const bool closed = std::fclose(file) == 0;
-  if (!wrote || !flushed || !closed) {
-    std::remove(temp.c_str());
-    return file_error(ErrorKind::io, path.string(), "write failed: {}", std::strerror(saved_errno));
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::remove(temp.c_str());
-    return file_error(ErrorKind::io, path.string(), "cannot rename into place: {}", ec.message());
-  }
-  return ok();
+  return write_file_atomically(path, [&](std::FILE* file) {
+    bool wrote = std::fwrite(&h, sizeof h, 1, file) == 1;
+    std::uint64_t written = sizeof h;
+    for (int s = 0; s < kSections && wrote; ++s) {
+      const auto& entry = h.sections[static_cast<std::size_t>(s)];
+      wrote = std::fwrite(kZeros.data(), 1, entry.offset - written, file) == entry.offset - written;
+      const auto bytes = sections[static_cast<std::size_t>(s)];
+      wrote = wrote && (bytes.empty() || std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size());
+      written = entry.offset + entry.bytes;
+    }
+    return wrote && std::fwrite(kZeros.data(), 1, h.file_bytes - written, file) == h.file_bytes - written;
+  });
 }
 
 Expected<ModelSet> open_query_file(const std::filesystem::path& path, const QueryFileKey& key) {

@@ -1,4 +1,5 @@
 #include "core/file.hpp"
+#include "core/atomic_file.hpp"
 
 #include <cerrno>
 #include <cstdio>
@@ -44,15 +45,15 @@ Expected<std::string> read_file(const std::filesystem::path& path, std::uintmax_
   return contents;
 }
 
-Status write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
+Status write_file_atomically(const std::filesystem::path& path, const std::function<bool(std::FILE*)>& write) {
   auto temp = path;
   temp += fmt::format(".tmp-{}", ::getpid());
   std::FILE* file = std::fopen(temp.c_str(), "wb");
   if (file == nullptr) {
     return file_error(ErrorKind::io, path.string(), "cannot create: {}", std::strerror(errno));
   }
-  const bool wrote = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
-  const bool flushed = std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
+  const bool wrote = write(file);
+  const bool flushed = wrote && std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
   const int saved_errno = errno;
   const bool closed = std::fclose(file) == 0;
   if (!wrote || !flushed || !closed) {
@@ -66,6 +67,12 @@ Status write_file_atomic(const std::filesystem::path& path, std::string_view con
     return file_error(ErrorKind::io, path.string(), "cannot rename into place: {}", ec.message());
   }
   return ok();
+}
+
+Status write_file_atomic(const std::filesystem::path& path, std::string_view contents) {
+  return write_file_atomically(path, [&](std::FILE* file) {
+    return std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
+  });
 }
 
 }  // namespace ps

@@ -7,29 +7,11 @@
 #include "eval/limb_ik.hpp"
 #include "eval/puppeteer_choice.hpp"
 #include "io/motion_file.hpp"
+#include "eval/puppeteer_target.hpp"
 #include "support/data.hpp"
 
 namespace ps {
 namespace {
-
-Clip target_clip() {
-  auto clip = read_motion(test::cmu("asf-amc/14/14_06.amc"));
-  EXPECT_TRUE(clip) << clip.error().describe();
-  auto part = slice(*clip, 600, 960);  // 3 s of boxing
-  EXPECT_TRUE(part);
-  return std::move(*part);
-}
-
-double variance(const Take& take, int angle) {
-  double sum = 0, sq = 0;
-  for (const auto& pose : take.poses) {
-    const double v = puppet_angle(pose, angle);
-    sum += v;
-    sq += v * v;
-  }
-  const double n = take.samples();
-  return sq / n - (sum / n) * (sum / n);
-}
 
 TEST(LimbIk, HandsAndFeetLandOnReachableTargetsWhateverTheSwivel) {
   SeededRandom random(7);
@@ -59,7 +41,7 @@ TEST(LimbIk, HandsAndFeetLandOnReachableTargetsWhateverTheSwivel) {
 }
 
 TEST(EffectorPuppeteer, RejectsBadSettings) {
-  const Clip clip = target_clip();
+  const Clip clip = test::boxing_target();
   auto s = EffectorPuppeteerSettings::for_level(PuppeteerLevel::careful);
   s.min_limbs = 0;
   auto performed = perform_effectors(clip, s, 1);
@@ -95,7 +77,7 @@ TEST(EffectorPuppeteer, RejectsBadSettings) {
 }
 
 TEST(EffectorPuppeteer, DeterministicPerSeedAndAtTheDeviceRate) {
-  const Clip clip = target_clip();
+  const Clip clip = test::boxing_target();
   for (const auto level : {PuppeteerLevel::careful, PuppeteerLevel::novice, PuppeteerLevel::loose}) {
     const auto settings = EffectorPuppeteerSettings::for_level(level);
     for (std::uint64_t seed = 1; seed <= 6; ++seed) {
@@ -117,7 +99,7 @@ TEST(EffectorPuppeteer, DeterministicPerSeedAndAtTheDeviceRate) {
 }
 
 TEST(EffectorPuppeteer, StageIsUprightHandIsNot) {
-  const Clip clip = target_clip();
+  const Clip clip = test::boxing_target();
   auto settings = EffectorPuppeteerSettings::for_level(PuppeteerLevel::careful);
   settings.stage_probability = 1;
   auto stage = perform_effectors(clip, settings, 3);
@@ -133,7 +115,7 @@ TEST(EffectorPuppeteer, StageIsUprightHandIsNot) {
 }
 
 TEST(EffectorPuppeteer, NoviceMovesOneOrTwoLimbsCarefulAll) {
-  const Clip clip = target_clip();
+  const Clip clip = test::boxing_target();
   const auto novice = EffectorPuppeteerSettings::for_level(PuppeteerLevel::novice);
   int two = 0;
   for (std::uint64_t seed = 1; seed <= 12; ++seed) {
@@ -148,7 +130,7 @@ TEST(EffectorPuppeteer, NoviceMovesOneOrTwoLimbsCarefulAll) {
     for (int limb = 0; limb < kPuppetLimbCount; ++limb) {
       const bool is_moved = std::find(moved.begin(), moved.end(), limb) != moved.end();
       double spread = 0;
-      for (int a = kFirst[limb]; a < kFirst[limb] + (limb < 2 ? 4 : 3); ++a) spread = std::max(spread, variance(p->performance.take, a));
+      for (int a = kFirst[limb]; a < kFirst[limb] + (limb < 2 ? 4 : 3); ++a) spread = std::max(spread, test::angle_variance(p->performance.take, a));
       if (is_moved) {
         EXPECT_GT(spread, 25.0) << seed << " " << limb;
       } else {

@@ -6,29 +6,11 @@
 
 #include "eval/puppeteer.hpp"
 #include "io/motion_file.hpp"
+#include "eval/puppeteer_target.hpp"
 #include "support/data.hpp"
 
 namespace ps {
 namespace {
-
-Clip target_clip() {
-  auto clip = read_motion(test::cmu("asf-amc/14/14_06.amc"));
-  EXPECT_TRUE(clip) << clip.error().describe();
-  auto part = slice(*clip, 600, 960);  // 3 s of boxing
-  EXPECT_TRUE(part);
-  return std::move(*part);
-}
-
-double variance(const Take& take, int angle) {
-  double sum = 0, sq = 0;
-  for (const auto& pose : take.poses) {
-    const double v = puppet_angle(pose, angle);
-    sum += v;
-    sq += v * v;
-  }
-  const double n = take.samples();
-  return sq / n - (sum / n) * (sum / n);
-}
 
 TEST(Puppeteer, RejectsBadSettings) {
   PuppeteerSettings s;
@@ -44,14 +26,14 @@ TEST(Puppeteer, RejectsBadSettings) {
   EXPECT_FALSE(s.validate());
   s = {};
   s.jitter = 0.6;
-  const auto performed = perform(target_clip(), s, 1);
+  const auto performed = perform(test::boxing_target(), s, 1);
   ASSERT_FALSE(performed);
   EXPECT_EQ(performed.error().kind, ErrorKind::usage);
   EXPECT_NE(performed.error().describe().find("jitter"), std::string::npos);
 }
 
 TEST(Puppeteer, PerformancesAreValidTakesAndDeterministic) {
-  const Clip clip = target_clip();
+  const Clip clip = test::boxing_target();
   const PuppeteerSettings settings;
   int holds[kPuppetHoldCount] = {};
   int partial = 0;
@@ -83,7 +65,7 @@ TEST(Puppeteer, PerformancesAreValidTakesAndDeterministic) {
 }
 
 TEST(Puppeteer, HeldLimbsStayStillAndTheStageKeepsTheTorsoUpright) {
-  const Clip clip = target_clip();
+  const Clip clip = test::boxing_target();
   PuppeteerSettings settings;
   settings.partial_probability = 1;
   settings.hand_probability = 0;
@@ -94,7 +76,8 @@ TEST(Puppeteer, HeldLimbsStayStillAndTheStageKeepsTheTorsoUpright) {
   // Flexion angles of each limb: shoulders' abd and flex, hips' flex and abd.
   const int angles[kPuppetLimbCount][2] = {{0, 1}, {4, 5}, {8, 9}, {11, 12}};
   for (int limb = 0; limb < kPuppetLimbCount; ++limb) {
-    const double v = variance(performed->take, angles[limb][0]) + variance(performed->take, angles[limb][1]);
+    const double v = test::angle_variance(performed->take, angles[limb][0]) +
+                     test::angle_variance(performed->take, angles[limb][1]);
     const auto& moved = performed->moved_limbs;
     if (std::find(moved.begin(), moved.end(), limb) != moved.end()) {
       EXPECT_GT(v, 20.0) << puppet_limb_name(limb);
@@ -110,7 +93,7 @@ TEST(Puppeteer, HeldLimbsStayStillAndTheStageKeepsTheTorsoUpright) {
 }
 
 TEST(Puppeteer, AnglesStayInThePuppetsRange) {
-  const Clip clip = target_clip();
+  const Clip clip = test::boxing_target();
   PuppeteerSettings settings;
   settings.pot_noise_deg = 0;
   settings.calibration_offset_deg = 0;
