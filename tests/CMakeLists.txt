@@ -1,6 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Suites whose SetUpTestSuite imports or trains an index run whole, as one ctest test
+# each ("<suite>.all"): ctest runs every discovered test in a process of its own, and
+# each would pay the set-up again (the GP-LVM suite's import takes about 18 s under
+# AddressSanitizer).
+set(PUPPETSEARCH_WHOLE_SUITES GplvmQueryTest QueryTest SkeletonGroupsTest JointMappingTest BenchRunTest
+    EvaluationTest)
+
 # One test program per module folder: tests/<module>/*_test.cpp -> ps_<module>_tests.
 function(puppetsearch_tests module)
   file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp")
@@ -17,7 +24,26 @@ function(puppetsearch_tests module)
     target_compile_definitions(ps_${module}_tests PRIVATE PUPPETSEARCH_CLI="$<TARGET_FILE:puppetsearch>")
     add_dependencies(ps_${module}_tests puppetsearch)
   endif()
-  gtest_discover_tests(ps_${module}_tests DISCOVERY_TIMEOUT 60)
+  set(whole "")
+  foreach(source IN LISTS sources)
+    file(READ "${source}" text)
+    foreach(suite IN LISTS PUPPETSEARCH_WHOLE_SUITES)
+      if(text MATCHES "TEST_F\\(${suite},")
+        list(APPEND whole ${suite})
+      endif()
+    endforeach()
+  endforeach()
+  if(NOT whole)
+    gtest_discover_tests(ps_${module}_tests DISCOVERY_TIMEOUT 60)
+    return()
+  endif()
+  list(REMOVE_DUPLICATES whole)
+  list(JOIN whole ".*:" excluded)
+  gtest_discover_tests(ps_${module}_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${excluded}.*")
+  foreach(suite IN LISTS whole)
+    add_test(NAME ${suite}.all COMMAND ps_${module}_tests --gtest_filter=${suite}.*)
+    set_tests_properties(${suite}.all PROPERTIES COST 100)
+  endforeach()
 endfunction()
 
 puppetsearch_tests(core ps_core)
