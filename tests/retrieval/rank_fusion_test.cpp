@@ -12,15 +12,6 @@
 namespace ps {
 namespace {
 
-const ModelSet& real_set() {
-  static const ModelSet set = [] {
-    auto built = ModelSet::build(test::real_models(), {});
-    EXPECT_TRUE(built);
-    return built ? std::move(*built) : ModelSet{};
-  }();
-  return set;
-}
-
 std::vector<int> full_ranks(const RetrievalModel& query, const ModelSet& set, std::string_view name) {
   auto metric = make_metric(name, {});
   EXPECT_TRUE(metric);
@@ -34,7 +25,7 @@ std::vector<int> full_ranks(const RetrievalModel& query, const ModelSet& set, st
 }
 
 TEST(RankFusion, WindowsFindThemselvesAndGroupsFuseTheFullRanks) {
-  const ModelSet& set = real_set();
+  const ModelSet& set = test::real_set();
   ASSERT_GE(set.size(), 30);
   const std::vector<GroupRange> groups = {{0, set.size() / 2}, {set.size() / 2, set.size()}};
   for (auto [name, pose] : {std::pair{"fuse-dtw-msm", "dtw"}, std::pair{"fuse-dspm-msm", "dspm-pca"}}) {

@@ -16,22 +16,13 @@
 namespace ps {
 namespace {
 
-const ModelSet& real_set() {
-  static const ModelSet set = [] {
-    auto built = ModelSet::build(test::real_models(), {});
-    EXPECT_TRUE(built);
-    return built ? std::move(*built) : ModelSet{};
-  }();
-  return set;
-}
-
 TEST(RetrievalRealData, WindowsLoaded) {
   ASSERT_GE(test::real_windows().size(), 30u) << "real CMU clips missing under " << test::data_dir();
-  EXPECT_EQ(real_set().size(), static_cast<int>(test::real_windows().size()));
+  EXPECT_EQ(test::real_set().size(), static_cast<int>(test::real_windows().size()));
 }
 
 TEST(RetrievalRealData, EveryWindowRanksItselfFirst) {
-  const ModelSet& set = real_set();
+  const ModelSet& set = test::real_set();
   ASSERT_GT(set.size(), 0);
   for (std::string_view name : {"dspm-pca", "sm-pca", "msm", "dtw"}) {
     auto metric = make_metric(name, {});
@@ -54,7 +45,7 @@ TEST(RetrievalRealData, EveryWindowRanksItselfFirst) {
 }
 
 TEST(RetrievalRealData, FastMatchesReference) {
-  const ModelSet& set = real_set();
+  const ModelSet& set = test::real_set();
   ASSERT_GT(set.size(), 10);
   const RetrievalSettings settings;
   for (std::string_view name : {"dspm-pca", "sm-pca", "msm", "dtw"}) {
@@ -86,7 +77,7 @@ TEST(RetrievalRealData, FastMatchesReference) {
 // also close to the distance for the ten nearest, which is what keeps its exact
 // evaluations few when an index holds many near-copies.
 TEST(RetrievalRealData, LowerBoundsHoldForCloseMatches) {
-  const ModelSet& set = real_set();
+  const ModelSet& set = test::real_set();
   ASSERT_GT(set.size(), 10);
   std::mt19937 rng(5);
   std::normal_distribution<float> noise(0.0f, 0.003f);  // 3 mm

@@ -52,4 +52,14 @@ inline std::vector<RetrievalModel> real_models() {
   return models;
 }
 
+// The real windows' models as one set with the default settings, built once.
+inline const ModelSet& real_set() {
+  static const ModelSet set = [] {
+    auto built = ModelSet::build(real_models(), {});
+    EXPECT_TRUE(built);
+    return built ? std::move(*built) : ModelSet{};
+  }();
+  return set;
+}
+
 }  // namespace ps::test
