@@ -2,16 +2,17 @@
 // shared by the libFuzzer target (fuzz/fuzz_descriptions.cpp) and the regression test
 // (tests/app/fuzz_descriptions_test.cpp). The contract: an error names the file, a
 // line and the problem; what parses is UTF-8 without control bytes (it is stored in
-// the index and printed as JSON), with non-empty trial names free of tabs.
+// the index and printed as JSON), with non-empty trial names free of tabs and spans that run forwards.
 #pragma once
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
-#include "app/import.hpp"
+#include "app/descriptions.hpp"
 #include "core/text.hpp"
 
 namespace ps::fuzz {
@@ -32,7 +33,14 @@ inline std::vector<std::string> run_descriptions(std::string_view text) {
     }
     return true;
   };
-  for (const auto& [trial, description] : *read) {
+  std::vector<std::pair<std::string, std::string>> texts(read->trials.begin(), read->trials.end());
+  for (const auto& [trial, spans] : read->spans) {
+    for (const SpanDescription& span : spans) {
+      if (!(span.from_s >= 0 && span.to_s > span.from_s)) problems.push_back("parse_descriptions kept a span that does not run forwards");
+      texts.emplace_back(trial, span.text);
+    }
+  }
+  for (const auto& [trial, description] : texts) {
     if (trial.empty() || !clean(trial) || !clean(description)) {
       problems.push_back("parse_descriptions kept a trial or description that is not clean UTF-8");
       continue;

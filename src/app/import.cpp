@@ -85,47 +85,6 @@ Expected<std::vector<std::filesystem::path>> find_motion_files(
   return std::vector<std::filesystem::path>(found.begin(), found.end());
 }
 
-Expected<std::map<std::string, std::string>> read_descriptions(const std::filesystem::path& path) {
-  auto text = read_file(path, 64u << 20);
-  if (!text) return text.take_error();
-  return parse_descriptions(*text, path.string());
-}
-
-Expected<std::map<std::string, std::string>> parse_descriptions(std::string_view text,
-                                                                const std::string& file_name) {
-  if (text.substr(0, 3) == "\xEF\xBB\xBF") text.remove_prefix(3);  // UTF-8 byte-order mark
-  std::map<std::string, std::string> out;
-  TextScanner scanner(text, file_name);
-  while (scanner.next_line()) {
-    const std::string_view line = scanner.line();
-    // Rejected rather than guessed at (Latin-1?): the text is stored and printed as JSON.
-    if (const std::size_t bad = invalid_utf8_at(line); bad != std::string_view::npos) {
-      return input_error(file_name, scanner.line_number(), static_cast<int>(bad) + 1,
-                         "byte 0x{:02X} is not UTF-8 (save the file as UTF-8)",
-                         static_cast<unsigned char>(line[bad]));
-    }
-    const auto control = std::find_if(line.begin(), line.end(), [](char c) {
-      return static_cast<unsigned char>(c) < 0x20 && c != '\t';
-    });
-    if (control != line.end()) {
-      return input_error(file_name, scanner.line_number(), static_cast<int>(control - line.begin()) + 1,
-                         "control byte 0x{:02X} in a description file",
-                         static_cast<unsigned char>(*control));
-    }
-    if (line.empty() || line.front() == '#') continue;
-    const auto tab = line.find('\t');
-    if (tab == std::string_view::npos || tab == 0) {
-      return scanner.error_here("expected 'trial<TAB>description'");
-    }
-    const std::string trial(line.substr(0, tab));
-    if (scanner.line_number() == 1 && trial == "trial") continue;  // header
-    std::string_view rest = line.substr(tab + 1);
-    rest = rest.substr(0, rest.find('\t'));  // a third column (subject text) is ignored
-    out[trial] = std::string(rest);
-  }
-  return out;
-}
-
 Expected<std::string> motion_file_hash(const std::filesystem::path& file, const ReadOptions& read,
                                        const JointMapping* mapping) {
   auto bytes = read_file(split_animation_address(file).file);  // "FILE#N": FILE's bytes
@@ -148,10 +107,28 @@ Expected<std::string> motion_file_hash(const std::filesystem::path& file, const 
 
 namespace {
 
+// Descriptions from the file given, else the take's own name (a glTF's "Walk"; not
+// an exporter's default such as "Take 001" or "mixamo.com").
+void describe_record(ClipRecord& record, const Descriptions& descriptions, const std::string& take_name) {
+  std::vector<std::pair<double, double>> spans;
+  for (const BehaviorData& b : record.behaviors) {
+    spans.emplace_back(b.start_frame / record.clip.fps, b.end_frame / record.clip.fps);
+  }
+  ClipDescription described = describe_clip(descriptions, record.clip.path, spans);
+  if (!described.found) {
+    record.clip.description = take_description(take_name);
+    return;
+  }
+  record.clip.description = std::move(described.clip);
+  for (std::size_t i = 0; i < record.behaviors.size(); ++i) {
+    record.behaviors[i].description = std::move(described.behaviors[i]);
+  }
+}
+
 // The index's record of one clip read from `file` (stored under `path`).
 Expected<ClipRecord> clip_record(const Clip& source, const std::filesystem::path& file, const std::string& path,
                                  const std::string& hash, const ImportSettings& settings,
-                                 double feature_fps, const std::map<std::string, std::string>& descriptions) {
+                                 double feature_fps, const Descriptions& descriptions) {
   const Clip* clip = &source;
   auto extractor = FeatureExtractor::create(clip->skeleton, settings.mapping);
   if (!extractor) return with_context(extractor.take_error(), "", file.string());
@@ -170,9 +147,6 @@ Expected<ClipRecord> clip_record(const Clip& source, const std::filesystem::path
   record.clip.frames = clip->frames;
   record.clip.skeleton = clip->skeleton->name();
   record.clip.subject = subject_of(stem, clip->skeleton->name());
-  if (const auto it = descriptions.find(stem); it != descriptions.end()) {
-    record.clip.description = it->second;
-  }
   // The mapping goes with the skeleton, so every later path maps its joints the same way.
   record.skeleton_json = skeleton_json(*clip->skeleton, settings.mapping);
   const int rows = static_cast<int>(features.rows());
@@ -191,6 +165,7 @@ Expected<ClipRecord> clip_record(const Clip& source, const std::filesystem::path
     behavior.velocity_histogram = joint_velocity_histogram(behavior.features);
     record.behaviors.push_back(std::move(behavior));
   }
+  describe_record(record, descriptions, clip->take_name);
   return record;
 }
 
@@ -198,7 +173,7 @@ Expected<ClipRecord> clip_record(const Clip& source, const std::filesystem::path
 
 Expected<std::vector<ClipRecord>> build_clip_records(const std::filesystem::path& file,
                                                      const ImportSettings& settings, double feature_fps,
-                                                     const std::map<std::string, std::string>& descriptions) {
+                                                     const Descriptions& descriptions) {
   auto hash = motion_file_hash(file, settings.read, settings.mapping);
   if (!hash) return hash.take_error();
   auto clips = read_motion_clips(file, settings.read);

@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "app/descriptions.hpp"
 #include "core/error.hpp"
 #include "features/feature_joints.hpp"
 #include "index/index.hpp"
@@ -23,7 +24,7 @@ namespace ps {
 struct ImportSettings {
   std::vector<std::filesystem::path> inputs;  // files or folders (searched recursively)
   std::filesystem::path db;
-  std::filesystem::path descriptions;  // optional trial<TAB>description file
+  std::filesystem::path descriptions;  // optional description file (app/descriptions.hpp)
   int jobs = 0;                        // worker threads, 0 = all cores
   bool rebuild = false;                // recompute everything into a new file
   double feature_fps = 30.0;           // index frame rate (new indexes only)
@@ -57,6 +58,7 @@ struct ImportReport {
   int skipped = 0;
   int failed = 0;
   int behaviors = 0;     // behaviours written in this run
+  int redescribed = 0;   // clips already stored whose descriptions the file changed
   std::int64_t frames = 0;
   double seconds = 0;
   int gplvm_trained = 0;     // GP-LVM models trained and stored in this run
@@ -70,20 +72,12 @@ struct ImportReport {
 Expected<std::vector<std::filesystem::path>> find_motion_files(
     const std::vector<std::filesystem::path>& inputs);
 
-// trial -> description from a tab-separated file (lines "trial<TAB>description";
-// '#' comments and a header line starting with "trial" are skipped).
-Expected<std::map<std::string, std::string>> read_descriptions(const std::filesystem::path& path);
-// The same from text: every line must be UTF-8 without control bytes (tabs apart), else
-// a bad_input error names its line and column (descriptions end up in JSON output).
-Expected<std::map<std::string, std::string>> parse_descriptions(std::string_view text,
-                                                                const std::string& file_name);
-
 // Per-file work that needs no database: read, segment, resample, model; one record per
 // clip of the file (read_motion_clips): an FBX, glTF or Collada file with several
 // animations gives one record per animation, stored as "FILE#N".
 Expected<std::vector<ClipRecord>> build_clip_records(const std::filesystem::path& file,
                                                      const ImportSettings& settings, double feature_fps,
-                                                     const std::map<std::string, std::string>& descriptions);
+                                                     const Descriptions& descriptions);
 
 // Content hash of a motion file (and, for AMC, its skeleton file), and of what changes
 // the clip read from it: the joint mapping, the animation chosen, a BVH unit given.

@@ -60,6 +60,33 @@ std::filesystem::path with_suffix(const std::filesystem::path& path, const std::
   return out;
 }
 
+// Clips already in the index (skipped as unchanged, or imported before the file gave
+// them labels) take the descriptions the file gives now. Returns how many changed.
+Expected<int> redescribe_stored(Index& index, const Descriptions& descriptions) {
+  auto clips = index.clips();
+  if (!clips) return clips.take_error();
+  auto behaviors = index.behaviors();
+  if (!behaviors) return behaviors.take_error();
+  std::unordered_map<std::int64_t, std::vector<const BehaviorEntry*>> by_clip;
+  for (const BehaviorEntry& b : *behaviors) by_clip[b.clip_id].push_back(&b);
+  std::vector<Index::DescriptionChange> changes;
+  for (const ClipEntry& clip : *clips) {
+    const auto& own = by_clip[clip.id];
+    std::vector<std::pair<double, double>> spans;
+    for (const BehaviorEntry* b : own) spans.emplace_back(b->start_frame / b->fps, b->end_frame / b->fps);
+    const ClipDescription described = describe_clip(descriptions, clip.path, spans);
+    if (!described.found) continue;
+    bool same = described.clip == clip.description;
+    for (std::size_t i = 0; same && i < own.size(); ++i) same = described.behaviors[i] == own[i]->description;
+    if (same) continue;
+    Index::DescriptionChange change{clip.id, described.clip, {}};
+    for (std::size_t i = 0; i < own.size(); ++i) change.behaviors.emplace_back(own[i]->id, described.behaviors[i]);
+    changes.push_back(std::move(change));
+  }
+  if (auto stored = index.set_descriptions(changes); !stored) return stored.error();
+  return static_cast<int>(changes.size());
+}
+
 }  // namespace
 
 Expected<ImportReport> run_import(const ImportSettings& settings,
@@ -67,7 +94,7 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
   const auto started = std::chrono::steady_clock::now();
   auto files = find_motion_files(settings.inputs);
   if (!files) return files.take_error();
-  std::map<std::string, std::string> descriptions;
+  Descriptions descriptions;
   if (!settings.descriptions.empty()) {
     auto read = read_descriptions(settings.descriptions);
     if (!read) return read.take_error();
@@ -200,6 +227,11 @@ Expected<ImportReport> run_import(const ImportSettings& settings,
   }
   stop = true;
   for (auto& thread : workers) thread.join();
+  if (!fatal && !descriptions.empty()) {
+    auto redescribed = redescribe_stored(index, descriptions);
+    if (!redescribed) fatal = redescribed.error();
+    else report.redescribed = *redescribed;
+  }
   if (!fatal && settings.gplvm) {
     const auto phase = std::chrono::steady_clock::now();
     auto trained = train_missing_gplvm(index, settings.gplvm_settings, jobs, settings.gplvm_progress);

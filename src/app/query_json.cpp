@@ -31,7 +31,8 @@ nlohmann::json behavior_json(const BehaviorEntry& b) {
           {"end_frame", b.end_frame},
           {"fps", b.fps},
           {"duration_s", b.duration_s()},
-          {"description", b.description}};
+          {"description", b.description},
+          {"trial_description", b.trial_description}};
 }
 
 nlohmann::json hit_json(const QueryHit& hit) {

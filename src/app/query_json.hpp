@@ -19,7 +19,8 @@ std::string behavior_stem(const BehaviorEntry& behavior);
 std::string behavior_format(const BehaviorEntry& behavior);
 
 // {id, clip, stem, format, start_frame, end_frame (source frames, end exclusive), fps,
-// duration_s, description}
+// duration_s, description (the behaviour's own where labels cover it, else the trial's),
+// trial_description}
 nlohmann::json behavior_json(const BehaviorEntry& behavior);
 // behavior_json's fields and rank (1-based), score (higher is better) and distance
 // (the metric's D, lower is better).

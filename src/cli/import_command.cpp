@@ -45,7 +45,9 @@ Run add_import_command(CLI::App& app) {
   command->add_option("--db", args->db, "index file (created if missing)")->required();
   command->add_option("PATH", args->inputs, "files or folders (searched recursively)")->required();
   command->add_option("--descriptions", args->descriptions,
-                      "tab-separated trial<TAB>description file, such as CMU's index");
+                      "tab-separated descriptions: 'trial<TAB>description' lines (CMU's index.tsv), and "
+                      "'trial<TAB>FROM-TO<TAB>description' lines labelling seconds FROM to TO of a trial, "
+                      "which the behaviours cut there show; re-applied to files already imported");
   command->add_option("-j,--jobs", args->jobs, "parallel workers (default: all cores)")
       ->check(CLI::Range(1, 256));
   command->add_flag("--rebuild", args->rebuild,
@@ -161,6 +163,9 @@ Run add_import_command(CLI::App& app) {
                  result->files, result->imported, result->behaviors,
                  static_cast<long long>(result->frames), result->skipped, result->failed,
                  result->seconds);
+    if (result->redescribed > 0) {
+      std::fprintf(stderr, "import: descriptions changed for %d clips already in the index\n", result->redescribed);
+    }
     if (settings.gplvm) {
       std::fprintf(stderr, "import: %d GP-LVM models trained in %.1f s\n", result->gplvm_trained,
                    result->gplvm_seconds);

@@ -108,7 +108,7 @@ Expected<std::int64_t> Index::put_clip(const ClipRecord& record) {
     if (!jvh) return jvh.take_error();
     for (const BehaviorData& b : record.behaviors) {
       behavior->bind(1, clip_id).bind(2, std::int64_t{b.start_frame})
-          .bind(3, std::int64_t{b.end_frame}).bind(4, c.description);
+          .bind(3, std::int64_t{b.end_frame}).bind(4, b.description.empty() ? c.description : b.description);
       if (auto done = behavior->run(); !done) return done;
       const std::int64_t id = db_.last_insert_id();
       const auto data = bytes_of(b.features.data(), b.features.size());
@@ -168,7 +168,7 @@ Expected<std::vector<BehaviorEntry>> Index::behaviors() const {
   const std::string file = path().string();  // RowRef points into it
   auto query = db_.prepare(
       "SELECT b.id, b.clip_id, c.path, b.start_frame, b.end_frame, c.fps, b.description, "
-      "c.skeleton_id FROM behaviors b JOIN clips c ON c.id = b.clip_id ORDER BY b.id");
+      "c.skeleton_id, c.description FROM behaviors b JOIN clips c ON c.id = b.clip_id ORDER BY b.id");
   if (!query) return query.take_error();
   std::vector<BehaviorEntry> out;
   for (;;) {
@@ -179,7 +179,7 @@ Expected<std::vector<BehaviorEntry>> Index::behaviors() const {
     BehaviorEntry entry{r.integer(0, "id"), r.integer(1, "clip_id"), r.text(2),
                         static_cast<int>(r.integer(3, "start_frame", 0, INT_MAX - 1)),
                         static_cast<int>(r.integer(4, "end_frame", 1, INT_MAX)), 0.0, r.text(6),
-                        r.integer(7, "skeleton_id")};
+                        r.integer(7, "skeleton_id"), r.text(8)};
     if (!r.error && entry.end_frame <= entry.start_frame) r.fail("end_frame", "not after start_frame");
     if (r.error) return *r.error;
     RowReader clip(*query, RowRef{file, "clips", entry.clip_id});
@@ -290,6 +290,27 @@ Expected<std::vector<SkeletonEntry>> Index::skeletons() const {
     out.push_back(std::move(entry));
   }
   return out;
+}
+
+Status Index::set_descriptions(const std::vector<DescriptionChange>& changes) {
+  if (changes.empty()) return ok();
+  return sql::transaction(db_, [&]() -> Status {
+    auto clip = db_.prepare("UPDATE clips SET description = ? WHERE id = ?");
+    if (!clip) return clip.take_error();
+    auto behavior = db_.prepare("UPDATE behaviors SET description = ? WHERE id = ?");
+    if (!behavior) return behavior.take_error();
+    for (const DescriptionChange& change : changes) {
+      clip->reset();
+      clip->bind(1, change.clip).bind(2, change.clip_id);
+      if (auto done = clip->run(); !done) return done;
+      for (const auto& [id, text] : change.behaviors) {
+        behavior->reset();
+        behavior->bind(1, text).bind(2, id);
+        if (auto done = behavior->run(); !done) return done;
+      }
+    }
+    return ok();
+  });
 }
 
 Status Index::set_query_skeleton(const std::string& skeleton_name) {

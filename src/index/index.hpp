@@ -51,6 +51,7 @@ struct BehaviorEntry {
   std::string description;
   double duration_s() const { return fps > 0 ? (end_frame - start_frame) / fps : 0.0; }
   std::int64_t skeleton_id = 0;  // its clip's skeleton (SkeletonEntry::id)
+  std::string trial_description;  // its clip's (equal to description unless labelled apart)
 };
 
 // A skeleton some behaviours use.
@@ -68,6 +69,7 @@ struct BehaviorData {
   FeatureMatrix features;  // index frames x 42, at the index frame rate
   PcaModel pca;            // up to kPcaComponentsStored components
   Eigen::VectorXf velocity_histogram;  // 42
+  std::string description;  // its own, where labels cover it; empty: its clip's
 };
 
 // A whole clip to store.
@@ -113,6 +115,16 @@ class Index {
   // Replaces any clip with the same path, in one transaction. Returns the clip id.
   Expected<std::int64_t> put_clip(const ClipRecord& record);
   Status remove_clip(const std::string& path);
+
+  // New descriptions for stored clips and behaviours (import --descriptions of files
+  // already imported), in one transaction. Descriptions are not in the query file, so
+  // the content token stays.
+  struct DescriptionChange {
+    std::int64_t clip_id = 0;
+    std::string clip;
+    std::vector<std::pair<std::int64_t, std::string>> behaviors;  // behaviour id, description
+  };
+  Status set_descriptions(const std::vector<DescriptionChange>& changes);
 
   Expected<std::vector<ClipEntry>> clips() const;
   Expected<std::vector<BehaviorEntry>> behaviors() const;

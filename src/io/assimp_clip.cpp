@@ -321,6 +321,7 @@ Expected<Clip> scene_to_clip(const aiScene& scene, unsigned animation_index, con
   clip.frames = static_cast<int>(timing->frames);
   clip.format = format;
   clip.source = file;
+  clip.take_name = valid_utf8(std::string(animation->mName.C_Str(), animation->mName.length));
   const auto frames = static_cast<std::size_t>(clip.frames);
   const std::size_t count = joints.size();
   std::vector<Quat> rotations(frames * count, Quat::Identity());  // by raw joint here

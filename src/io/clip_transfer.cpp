@@ -101,6 +101,7 @@ std::string encode_clips(const Expected<std::vector<Clip>>& clips) {
     w.put_vector(clip.translations);
     w.put_string(clip.source);
     w.put_string(clip.format);
+    w.put_string(clip.take_name);
   }
   return w.take();
 }
@@ -141,6 +142,7 @@ Expected<std::vector<Clip>> decode_clips(std::string_view bytes, const std::stri
     clip.translations = r.get_vector<Vec3>();
     clip.source = r.get_string();
     clip.format = r.get_string();
+    clip.take_name = r.get_string();
     if (!r.ok()) return cut();
     // Built from joints already in depth-first order, the skeleton keeps their indices.
     auto skeleton = Skeleton::build(raw);

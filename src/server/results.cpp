@@ -30,7 +30,7 @@ bool ResultFilter::passes(const BehaviorEntry& b) const {
   if (seconds < min_s || seconds > max_s) return false;
   if (!source.empty() && behavior_format(b) != source) return false;
   if (words.empty()) return true;
-  const std::string haystack = lower(b.description) + "\n" + lower(b.clip);
+  const std::string haystack = lower(b.description) + "\n" + lower(b.trial_description) + "\n" + lower(b.clip);
   return std::all_of(words.begin(), words.end(),
                      [&](const std::string& w) { return haystack.find(w) != std::string::npos; });
 }

@@ -29,6 +29,7 @@ struct Clip {
   // Where it came from, for messages and listings.
   std::string source;  // file path
   std::string format;  // "bvh", "asf/amc"
+  std::string take_name;  // the animation's own name (FBX, glTF, Collada), if it has one
 
   int joint_count() const { return skeleton ? skeleton->size() : 0; }
   double duration_s() const { return fps > 0 ? frames / fps : 0.0; }

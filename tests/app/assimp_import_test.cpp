@@ -165,6 +165,7 @@ TEST_F(AssimpImport, SeveralAnimationsAreClipsOfTheirOwn) {
   EXPECT_EQ((*clips)[0].frames, 150);
   EXPECT_EQ((*clips)[1].path, both.string() + "#1");
   EXPECT_EQ((*clips)[1].frames, clip->frames - 150);
+  EXPECT_EQ((*clips)[1].description, "second");  // the take's own name, with no description file
   // What the index stores reads back.
   auto again = read_motion((*clips)[1].path);
   ASSERT_TRUE(again) << again.error().describe();

@@ -50,10 +50,10 @@ export const start = (args, pattern) => {
 };
 
 // An index of the given clips or folders (under the data folder), with CMU's trial
-// descriptions; its path.
-export const importIndex = (name, inputs) => {
+// descriptions or the descriptions file given; its path.
+export const importIndex = (name, inputs, descriptions = path.join(data, 'cmu/index.tsv')) => {
   const db = path.join(out, name);
-  run(cli, ['import', '--db', db, '-q', '--descriptions', path.join(data, 'cmu/index.tsv'),
+  run(cli, ['import', '--db', db, '-q', '--descriptions', descriptions,
     ...inputs.map((p) => path.join(data, p))]);
   return db;
 };

@@ -9,10 +9,15 @@
 // 1920x1080 x2.
 import path from 'node:path';
 import assert from 'node:assert/strict';
-import { makeTake, out, run, importIndex, serve, launch, attach, main } from './harness.mjs';
+import { makeTake, out, repo, data, run, importIndex, serve, launch, attach, main } from './harness.mjs';
 
 await main(async (failures) => {
-  const db = importIndex('index.db', ['cmu/asf-amc/14', 'cmu/bvh-daz/14', 'cmu/asf-amc/02', 'cmu/bvh-daz/02']);
+  // CMU's trial lines, and the activities of 14_06 labelled second by second.
+  const fs = await import('node:fs');
+  const described = path.join(out, 'descriptions.tsv');
+  fs.writeFileSync(described, fs.readFileSync(path.join(data, 'cmu/index.tsv'), 'utf8') + '\n' +
+    fs.readFileSync(path.join(repo, 'tests/app/data/activities.tsv'), 'utf8'));
+  const db = importIndex('index.db', ['cmu/asf-amc/14', 'cmu/bvh-daz/14', 'cmu/asf-amc/02', 'cmu/bvh-daz/02'], described);
   const url = await serve(db);
   const context = await launch({ width: 1280, height: 800 });
   const page = context.pages()[0] ?? await context.newPage();
@@ -91,13 +96,15 @@ await main(async (failures) => {
   texts.forEach((t) => assert.equal(t.level, parseInt(t.quality, 10) >= 70 ? 'good' : parseInt(t.quality, 10) >= 40 ? 'fair' : 'poor'));
   texts.forEach((t) => assert.ok(t.title.includes(t.desc), 'the whole description in the tooltip'));
   // A trial's description that lists several activities, on a behaviour cut from that
-  // trial, is marked "trial:"; the walk's ("walk") is the behaviour's own.
+  // trial, is marked "trial:"; the walk's ("walk") is the behaviour's own, and so is a
+  // label of its own span.
   const perClip = new Map();
   for (const b of behaviors) perClip.set(b.clip, (perClip.get(b.clip) || 0) + 1);
   for (const t of texts) {
     const b = behaviors.find((x) => x.id === t.id);
     const listed = b.description.split(/[,;]/).filter((w) => w.trim()).length > 1;
-    assert.equal(t.scope === 'trial: ', listed && perClip.get(b.clip) > 1, `card ${t.id} (${b.clip}: ${b.description}): ${t.desc}`);
+    const own = b.description !== b.trial_description;
+    assert.equal(t.scope === 'trial: ', listed && !own && perClip.get(b.clip) > 1, `card ${t.id} (${b.clip}: ${b.description}): ${t.desc}`);
   }
   assert.equal(texts.find((t) => t.stem === '02_01').scope, undefined, 'the walk is described as itself');
   assert.ok(texts.some((t) => t.scope && /^trial: .+,/.test(t.desc)), `some card shows a trial's list: ${texts.map((t) => t.desc)}`);
@@ -216,6 +223,19 @@ await main(async (failures) => {
   const jog = await page.evaluate(() => window.ps.cards().map((c) => c.stem));
   assert.ok(!jog.includes('02_01') && jog.includes('02_03'), `jog: ${jog}`);
   await shot('4-filter-jog');
+  // A label only 14_06's spans carry: its behaviours show it as their own, the trial's
+  // line in the tooltip.
+  await page.locator('#filter-text').fill('left arm overhead');
+  await waitFor(() => { const c = window.ps.cards(); return c.length > 0 && c.every((x) => x.stem === '14_06'); });
+  const labelled = await page.evaluate(() => [...document.querySelectorAll('#results li')].map((li) => {
+    const d = li.querySelector('.desc');
+    return { text: d.textContent, title: d.title, own: d.classList.contains('own') };
+  }));
+  for (const l of labelled) {
+    assert.ok(l.own && l.text.includes('left arm overhead') && !l.text.startsWith('trial:'), `own label: ${JSON.stringify(l)}`);
+    assert.ok(l.title.includes('jumping jacks, jog'), `the trial's line in the tooltip: ${l.title}`);
+  }
+  await shot('4-filter-own-label');
   await page.locator('#filter-text').fill('');
   await page.locator('#filter-source').selectOption('bvh');
   await page.locator('#filter-min').fill('2');

@@ -56,20 +56,26 @@ export function resultsFilter() {
 // ("jumping jacks, jog, squats"), and every behaviour cut from that trial carries it.
 // A description that lists several activities, in a clip cut into several behaviours,
 // is the trial's, not the behaviour's: the card says "trial:". The behaviours per clip
-// come from GET /api/behaviors, read once.
+// come from GET /api/behaviors, read once. A behaviour labelled apart from its trial
+// (import --descriptions with FROM-TO spans) shows its own label, and the trial's in
+// its tooltip.
 let perClip = null;  // clip path -> number of behaviours
 const loadClips = () => fetch('/api/behaviors').then((r) => (r.ok ? r.json() : [])).then((list) => {
   perClip = new Map();
   for (const b of list) perClip.set(b.clip, (perClip.get(b.clip) || 0) + 1);
 }).catch(() => {});
+export const ownDescription = (hit) =>
+  typeof hit.trial_description === 'string' && !!hit.description && hit.description !== hit.trial_description;
 export function trialOnly(hit) {
+  if (ownDescription(hit)) return false;
   const activities = (hit.description || '').split(/[,;]/).filter((w) => w.trim()).length;
   return activities > 1 && (!perClip || (perClip.get(hit.clip) ?? 2) > 1);
 }
 
 export const selectedIds = () => cards.filter((c) => selected.has(c.hit.id)).map((c) => c.hit.id);
 export const cardsShown = () => cards.map((c) => ({ id: c.hit.id, stem: c.stem, format: c.format, span: spanOf(c.hit),
-  also: c.also.map((h) => ({ id: h.id, format: formatOf(h) })), quality: c.hit.quality, trial: trialOnly(c.hit) }));
+  also: c.also.map((h) => ({ id: h.id, format: formatOf(h) })), quality: c.hit.quality, trial: trialOnly(c.hit),
+  description: c.hit.description, own: ownDescription(c.hit) }));
 export const previewDraws = () => previews.map((p) => p.draws());
 
 export function initResults(opts) {
@@ -164,10 +170,14 @@ function card(c, k) {
   if (trial) {
     desc.append(el('span', 'scope', 'trial: '));
     desc.title = `the description of the whole trial ${c.stem}; this behaviour is one part of it`;
+  } else if (ownDescription(hit)) {
+    desc.classList.add('own');
+    desc.title = `what happens in this part of ${c.stem}; the whole trial: ${hit.trial_description || '—'}`;
   }
   desc.append(hit.description || '—');
   info.append(desc);
-  li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${trial ? 'trial: ' : ''}${hit.description || ''}`;
+  li.title = `${fileName(hit.clip)} ${s0.toFixed(2)}–${s1.toFixed(2)} s: ${trial ? 'trial: ' : ''}${hit.description || ''}` +
+    (ownDescription(hit) && hit.trial_description ? ` (the whole trial: ${hit.trial_description})` : '');
   li.setAttribute('aria-label', `#${k + 1}${hit.quality !== undefined ? `, ${Math.round(hit.quality)}% match` : ''}, ` +
     `${c.stem} ${s0.toFixed(1)} to ${s1.toFixed(1)} s, ${c.format}${others.length ? ` and ${others.join(', ')}` : ''}: ` +
     `${trial ? 'trial: ' : ''}${hit.description || ''}`);
