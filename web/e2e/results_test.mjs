@@ -36,7 +36,26 @@ await main(async (failures) => {
     await page.setInputFiles('#upload', takePath);
     await waitFor((n) => window.ps.stats.resultsShownMs.length > n, shown, { timeout: 30000 });
   };
+  // While the walk plays, the cards refresh each second without previews (they would
+  // hold up the live view); the final results then get theirs.
+  const partialSeen = page.evaluate(() => new Promise((resolve) => {
+    let started = false, refreshed = 0, previews = 0, cards = 0;
+    const look = () => {
+      if (window.ps.recording()) {
+        started = true;
+        if (window.ps.stats.partialQueries > 0) {
+          refreshed = window.ps.stats.partialQueries;
+          previews = Math.max(previews, window.ps.previewDraws().length);
+          cards = Math.max(cards, document.querySelectorAll('#results li').length);
+        }
+      } else if (started) return resolve({ refreshed, previews, cards });
+      setTimeout(look, 20);
+    };
+    look();
+  }));
   await upload();
+  const partial = await partialSeen;
+  assert.ok(partial.refreshed > 0 && partial.cards > 0 && partial.previews === 0, `cards without previews while performing: ${JSON.stringify(partial)}`);
 
   // What the server sends for this performance: every hit explained.
   const raw = await page.evaluate(async (take) => {

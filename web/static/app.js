@@ -178,6 +178,9 @@ async function runQuery(query, endedAt) {
       // While the performance goes on, no explanation: quicker, so that the final query
       // does not wait behind a partial one.
       : await api('/api/live/query', { ...settings(), from_s: query.from_s, to_s: query.to_s, explain: !query.partial });
+    // A refresh answered after the performance ended is already stale: drawing it would
+    // only hold up the final results.
+    if (query.partial && !recording) return;
     stats.lastQueryMs = performance.now() - started;
     debug('query', `last query ${stats.lastQueryMs.toFixed(0)} ms (server ${out.elapsed_ms ? out.elapsed_ms.toFixed(0) : '?'} ms)`);
     clearError();

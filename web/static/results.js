@@ -206,11 +206,15 @@ export function showResults(results, { partial = false } = {}) {
   markChosen(chosenId);
   for (const c of cards) {
     const canvas = c.li.querySelector('canvas');
-    // Until its motion arrives (two reads at a time), the preview says so.
+    // Until its motion arrives (two reads at a time), the preview says so. The cards
+    // refreshed while a performance goes on get no preview: each would be drawn once
+    // and replaced a second later, and a dozen WebGL pictures at once hold up the
+    // live view (software WebGL on a machine without a GPU).
     canvas.width = canvas.clientWidth || 80; canvas.height = canvas.clientHeight || 120;
     const ctx = canvas.getContext('2d');
     ctx.fillStyle = '#6b7280'; ctx.font = '11px system-ui, sans-serif'; ctx.textAlign = 'center';
-    ctx.fillText('loading…', canvas.width / 2, canvas.height / 2);
+    ctx.fillText(partial ? 'performing…' : 'loading…', canvas.width / 2, canvas.height / 2);
+    if (partial) continue;
     options.getMotion(c.hit.id).then((m) => { if (canvas.isConnected) previews.push(loopPreview(canvas, m)); })
       .catch((e) => options.stats.errors.push(e.message));
   }
