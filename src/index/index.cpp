@@ -65,8 +65,7 @@ Expected<std::optional<std::string>> Index::clip_hash(const std::string& path) c
 
 Expected<std::int64_t> Index::put_clip(const ClipRecord& record) {
   std::int64_t clip_id = 0;
-  const auto status = sql::transaction(db_, [&]() -> Status {
-    if (auto renewed = renew_content_token(db_); !renewed) return renewed;
+  const auto status = changing_transaction(db_, [&]() -> Status {
     auto remove = db_.prepare("DELETE FROM clips WHERE path = ?");
     if (!remove) return remove.take_error();
     remove->bind(1, record.clip.path);
@@ -135,8 +134,7 @@ Expected<std::int64_t> Index::put_clip(const ClipRecord& record) {
 }
 
 Status Index::remove_clip(const std::string& path) {
-  return sql::transaction(db_, [&]() -> Status {
-    if (auto renewed = renew_content_token(db_); !renewed) return renewed;
+  return changing_transaction(db_, [&]() -> Status {
     auto remove = db_.prepare("DELETE FROM clips WHERE path = ?");
     if (!remove) return remove.take_error();
     remove->bind(1, path);
@@ -323,8 +321,7 @@ Status Index::set_query_skeleton(const std::string& skeleton_name) {
     return make_error(ErrorKind::usage, "no skeleton named '{}' in the index", skeleton_name);
   }
   exists = sql::Statement{};
-  return sql::transaction(db_, [&]() -> Status {
-    if (auto renewed = renew_content_token(db_); !renewed) return renewed;
+  return changing_transaction(db_, [&]() -> Status {
     auto set = db_.prepare("INSERT OR REPLACE INTO meta(key, value) VALUES ('query_skeleton', ?)");
     if (!set) return set.take_error();
     set->bind(1, skeleton_name);

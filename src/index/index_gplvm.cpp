@@ -88,8 +88,7 @@ Expected<std::vector<std::int64_t>> Index::behaviors_without_gplvm(const std::st
 
 Status Index::put_gplvm(const std::vector<std::pair<std::int64_t, GplvmParams>>& models,
                         const std::string& settings_key) {
-  return sql::transaction(db_, [&]() -> Status {
-    if (auto renewed = renew_content_token(db_); !renewed) return renewed;
+  return changing_transaction(db_, [&]() -> Status {
     auto insert = db_.prepare(
         "INSERT OR REPLACE INTO behavior_gplvm(behavior_id, settings, points, latent_dims, frames, "
         "latent, kernel, log_likelihood, checksum) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");

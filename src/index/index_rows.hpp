@@ -54,6 +54,14 @@ std::int64_t row_checksum(std::span<const std::int64_t> shape, std::span<const s
 // the index's content does): random, so that no two contents of any index share one
 // (a counter would repeat after `import --rebuild`). index.hpp's content_token.
 Status renew_content_token(const sql::Database& db);
+// One transaction that changes what a query file holds: the token is renewed in it.
+template <typename Body>
+Status changing_transaction(const sql::Database& db, Body&& body) {
+  return sql::transaction(db, [&]() -> Status {
+    if (auto renewed = renew_content_token(db); !renewed) return renewed;
+    return body();
+  });
+}
 
 // meta.feature_fps: a decimal number of frames per second in (0, 1000].
 Expected<double> parse_feature_fps(std::string_view text, std::string_view file);
