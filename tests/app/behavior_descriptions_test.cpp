@@ -3,12 +3,11 @@
 // re-importing.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 
 #include "app/import.hpp"
+#include "support/scratch_dir.hpp"
 #include "support/data.hpp"
 
 namespace ps {
@@ -17,14 +16,10 @@ namespace {
 class BehaviorDescriptions : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("ps_behavior_descriptions_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
     settings_.inputs = {test::cmu("asf-amc/13/13_30.amc"), test::cmu("asf-amc/14/14_06.amc")};
     settings_.db = dir_ / "index.db";
     settings_.descriptions = test::source_dir() / "tests/app/data/activities.tsv";
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   std::vector<BehaviorEntry> behaviors() const {
     auto index = Index::open(settings_.db, false);
@@ -41,7 +36,8 @@ class BehaviorDescriptions : public ::testing::Test {
     return nullptr;
   }
 
-  std::filesystem::path dir_;
+  test::ScratchDir scratch_{"behavior_descriptions"};
+  const std::filesystem::path dir_ = scratch_.path();
   ImportSettings settings_;
 };
 

@@ -4,8 +4,6 @@
 // writes the file anew).
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstring>
 #include <fstream>
@@ -14,6 +12,7 @@
 #include "app/import.hpp"
 #include "app/query.hpp"
 #include "app/query_file.hpp"
+#include "support/scratch_dir.hpp"
 #include "support/data.hpp"
 
 namespace ps {
@@ -22,9 +21,6 @@ namespace {
 class QueryFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("ps_query_file_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
     ImportSettings settings;
     // Two skeleton groups' worth of subjects, jumping jacks among them.
     settings.inputs = {test::cmu("asf-amc/14/14_06.amc"), test::cmu("asf-amc/14/14_14.amc"),
@@ -33,7 +29,6 @@ class QueryFileTest : public ::testing::Test {
     const auto report = run_import(settings, nullptr);
     ASSERT_TRUE(report) << report.error().describe();
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   std::filesystem::path db() const { return dir_ / "index.db"; }
   std::filesystem::path file() const { return query_file_path(db()); }
@@ -56,7 +51,8 @@ class QueryFileTest : public ::testing::Test {
     out << contents;
   }
 
-  std::filesystem::path dir_;
+  test::ScratchDir scratch_{"query_file"};
+  const std::filesystem::path dir_ = scratch_.path();
 };
 
 // Every ranking the tests compare: the take with each PCA-based metric and DTW, and two

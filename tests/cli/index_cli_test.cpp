@@ -6,6 +6,7 @@
 
 #include "cli/run_cli.hpp"
 #include "core/file.hpp"
+#include "support/scratch_dir.hpp"
 #include "support/data.hpp"
 
 namespace ps {
@@ -14,13 +15,10 @@ namespace {
 class IndexCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("ps_index_cli_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
     db_ = (dir_ / "index.db").string();
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::filesystem::path dir_;
+  test::ScratchDir scratch_{"index_cli"};
+  const std::filesystem::path dir_ = scratch_.path();
   std::string db_;
 };
 

@@ -2,14 +2,13 @@
 // and the schema version.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <filesystem>
 
 #include "app/import.hpp"
 #include "core/file.hpp"
 #include "index/index.hpp"
 #include "index_checks.hpp"
+#include "support/scratch_dir.hpp"
 #include "support/data.hpp"
 
 namespace ps {
@@ -17,13 +16,6 @@ namespace {
 
 class IndexTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("ps_index_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-
   ImportReport import(const std::vector<std::filesystem::path>& inputs, bool rebuild = false) {
     ImportSettings settings;
     settings.inputs = inputs;
@@ -36,7 +28,8 @@ class IndexTest : public ::testing::Test {
     return report ? *report : ImportReport{};
   }
 
-  std::filesystem::path dir_;
+  test::ScratchDir scratch_{"index"};
+  const std::filesystem::path dir_ = scratch_.path();
 };
 
 TEST_F(IndexTest, ForeignAndCorruptFilesGetClearErrors) {
