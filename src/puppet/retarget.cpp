@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "features/body_features.hpp"
+#include "puppet/standing_pose.hpp"
 
 namespace ps {
 
@@ -65,8 +66,12 @@ Expected<std::vector<PuppetPose>> resample_take(const Take& take, double fps) {
 }
 
 Expected<Retargeter> Retargeter::create(std::shared_ptr<const Skeleton> human,
-                                        const JointMapping* mapping) {
+                                        const JointMapping* mapping, std::span<const Quat> torso_pose) {
   if (!human || human->size() == 0) return make_error(ErrorKind::usage, "retarget: no skeleton");
+  if (!torso_pose.empty() && torso_pose.size() != static_cast<std::size_t>(human->size())) {
+    return make_error(ErrorKind::usage, "retarget: a torso pose of {} rotations for a skeleton of {} joints",
+                      torso_pose.size(), human->size());
+  }
   auto extractor = FeatureExtractor::create(human, mapping);
   if (!extractor) return extractor.take_error();
   const Skeleton& s = *human;
@@ -74,17 +79,43 @@ Expected<Retargeter> Retargeter::create(std::shared_ptr<const Skeleton> human,
   r.skeleton_ = human;
   r.map_ = extractor->joint_map();
   r.pelvis_ = extractor->pelvis_facing();
-  // The rig's own up (+Z for a Z-up rig) and facing direction at rest.
-  const Vec3 forward = extractor->rest_forward();
-  const Vec3 up = extractor->rest_up();
-  Mat3 torso;  // columns: the puppet's +X (left), +Y (up), +Z (forward) in the rest frame
-  torso.col(0) = up.cross(forward);
-  torso.col(1) = up;
-  torso.col(2) = forward;
-  r.torso_to_rest_ = Quat(torso).normalized();
-
-  const auto rest = s.rest_positions_m();
   auto joint = [&](FeatureJoint f) { return r.map_.joints[static_cast<int>(f)]; };
+  // World rotations of every joint in the pose the torso keeps (the rest pose: all
+  // the identity, and the rest positions).
+  std::vector<Quat> frames(s.size(), Quat::Identity());
+  if (torso_pose.empty()) {
+    r.pose_points_ = s.rest_positions_m();
+    // The rig's own up (+Z for a Z-up rig) and facing direction at rest.
+    const Vec3 forward = extractor->rest_forward();
+    const Vec3 up = extractor->rest_up();
+    Mat3 torso;  // columns: the puppet's +X (left), +Y (up), +Z (forward) in the rest frame
+    torso.col(0) = up.cross(forward);
+    torso.col(1) = up;
+    torso.col(2) = forward;
+    r.torso_to_rest_ = Quat(torso).normalized();
+  } else {
+    r.torso_pose_.assign(torso_pose.begin(), torso_pose.end());
+    r.pose_points_.resize(s.size());
+    for (int j = 0; j < s.size(); ++j) {
+      const int p = s.parent(j);
+      const Quat q = torso_pose[j].normalized();
+      frames[j] = p < 0 ? q : (frames[p] * q).normalized();
+      r.pose_points_[j] = p < 0 ? s.offset_m(j) : r.pose_points_[p] + frames[p] * s.offset_m(j);
+    }
+    // The puppet's torso frame is the pose's body-centred frame, measured as the
+    // features measure it: up the axis its neck stands above its feet along.
+    const auto& at = r.pose_points_;
+    const Vec3 feet = 0.5 * (at[joint(FeatureJoint::left_foot)] + at[joint(FeatureJoint::right_foot)]);
+    const Vec3 up = snap_to_axis(at[joint(FeatureJoint::neck)] - feet);
+    const BodyPoints points{at[r.map_.root], at[joint(FeatureJoint::left_hip)], at[joint(FeatureJoint::right_hip)],
+                            at[joint(FeatureJoint::left_shoulder)], at[joint(FeatureJoint::right_shoulder)]};
+    const Vec3 hips = along_ground(points.left_hip - points.right_hip, up);
+    const Mat3 body_R_world = body_frame_from_positions(points, r.pelvis_, up, hips);
+    r.torso_to_rest_ = Quat(Mat3(body_R_world.transpose())).normalized();
+    r.map_root_frame_ = frames[r.map_.root];
+  }
+
+  const auto& rest = r.pose_points_;
   struct Chain {
     FeatureJoint a, b, c;
     Vec3 puppet_direction;
@@ -124,23 +155,41 @@ Expected<Retargeter> Retargeter::create(std::shared_ptr<const Skeleton> human,
     chain.limb->end = c;
     chain.limb->align_upper = Quat::FromTwoVectors(upper, target);
     chain.limb->align_lower = Quat::FromTwoVectors(lower, target);
+    chain.limb->frame_upper = frames[a];
+    chain.limb->parent_upper = frames[s.parent(a)];
+    chain.limb->frame_lower = frames[b];
+    chain.limb->parent_lower = frames[s.parent(b)];
   }
   return r;
 }
 
+Expected<Retargeter> Retargeter::for_clip(const Clip& human, const JointMapping* mapping) {
+  auto torso_pose = torso_pose_for(human, mapping);
+  if (!torso_pose) return torso_pose.take_error();
+  return create(human.skeleton, mapping, *torso_pose);
+}
+
 void Retargeter::pose(const PuppetPose& pose, std::span<Quat> local) const {
-  std::fill(local.begin(), local.end(), Quat::Identity());
+  if (torso_pose_.empty()) {
+    std::fill(local.begin(), local.end(), Quat::Identity());
+  } else {
+    std::copy(torso_pose_.begin(), torso_pose_.end(), local.begin());
+  }
   const Quat& t = torso_to_rest_;
   // The puppet's world (+Y up, +Z ahead) carried into the rig's (t): a Z-up rig's
-  // take stands along +Z like its clips.
-  local[0] = (t * pose.torso.normalized() * t.conjugate()).normalized();
+  // take stands along +Z like its clips. With a torso pose, the whole pose turns.
+  const Quat turn = (t * pose.torso.normalized() * t.conjugate()).normalized();
+  local[0] = torso_pose_.empty() ? turn : (turn * local[0]).normalized();
   const PuppetLimbRotations p = limb_rotations(pose);
-  // Puppet rotation R (torso frame) in the rest frame: t R t^-1. The upper joint's
-  // parent frame is the root's (the joints between keep their rest pose).
+  // Puppet rotation R (torso frame) in the rig's world: t R t^-1. The segments turn
+  // from their directions in the torso (or rest) pose, whose joint frames (the
+  // identity at rest) are kept about them; the joints between keep that pose.
   auto drive = [&](const Limb& limb, const Quat& upper, const Quat& lower) {
-    local[limb.upper] = (t * upper * t.conjugate() * limb.align_upper).normalized();
-    local[limb.lower] =
-        (limb.align_upper.conjugate() * t * lower * t.conjugate() * limb.align_lower).normalized();
+    local[limb.upper] =
+        (limb.parent_upper.conjugate() * t * upper * t.conjugate() * limb.align_upper * limb.frame_upper).normalized();
+    local[limb.lower] = (limb.parent_lower.conjugate() * limb.align_upper.conjugate() * t * lower *
+                         t.conjugate() * limb.align_lower * limb.frame_lower)
+                            .normalized();
   };
   drive(arms_[0], p.l_shoulder, p.l_elbow);
   drive(arms_[1], p.r_shoulder, p.r_elbow);
@@ -188,7 +237,7 @@ Expected<Clip> puppet_clip(const Take& take, double fps) {
 
 Expected<Take> take_from_human_clip(const Clip& human, const JointMapping* mapping,
                                     const FitOptions& options) {
-  auto retargeter = Retargeter::create(human.skeleton, mapping);
+  auto retargeter = Retargeter::for_clip(human, mapping);
   if (!retargeter) return retargeter.take_error();
   return retargeter->fit(human, options);
 }

@@ -9,7 +9,9 @@
 // local rotations are conjugated into the human's root frame and followed by the
 // minimal rotation that turns the human's rest bone direction onto the puppet's.
 // Everything else (spine, clavicles, hip joints, neck, head, hands, feet, fingers)
-// keeps its rest pose, so the torso is rigid like the puppet's.
+// keeps its rest pose, so the torso is rigid like the puppet's. A rig whose rest pose
+// does not stand (every bone along its local +X: a straight line) is given a pose
+// measured from its motion instead (puppet/standing_pose.hpp), which the torso keeps.
 //
 // The root joint stays at the origin (translation zero: the paper's "the root
 // remains at the origin"; the features are root-relative, so its height does not
@@ -55,12 +57,19 @@ struct FitOptions {
 // The limb and torso alignment for one human skeleton; build once, use for many takes.
 class Retargeter {
  public:
+  // `torso_pose`: local rotations (one per joint) the undriven joints keep, in place
+  // of the rest pose (empty: the rest pose).
   static Expected<Retargeter> create(std::shared_ptr<const Skeleton> human,
-                                     const JointMapping* mapping = nullptr);
+                                     const JointMapping* mapping = nullptr,
+                                     std::span<const Quat> torso_pose = {});
+  // For fitting this clip: its rig's rest pose, or its standing pose measured from the
+  // clip when the rest pose does not stand (torso_pose_for).
+  static Expected<Retargeter> for_clip(const Clip& human, const JointMapping* mapping = nullptr);
 
   const std::shared_ptr<const Skeleton>& skeleton() const { return skeleton_; }
   const FeatureJointMap& joint_map() const { return map_; }
-  // Rotation taking puppet torso-frame vectors into the skeleton's rest (root) frame.
+  // Rotation taking puppet torso-frame vectors into the skeleton's rest (root) frame,
+  // or, with a torso pose, into the world of that pose.
   const Quat& torso_to_rest() const { return torso_to_rest_; }
 
   // Local rotations of every joint for one pose (`local` holds skeleton()->size()).
@@ -77,11 +86,18 @@ class Retargeter {
     int upper = -1, lower = -1;  // joints whose rotations swing the two segments
     int end = -1;                // the hand or foot
     Quat align_upper = Quat::Identity(), align_lower = Quat::Identity();  // rest -> puppet direction
+    // World rotations in the torso pose of the upper joint, its parent, the lower
+    // joint and its parent (all the identity for the rest pose).
+    Quat frame_upper = Quat::Identity(), parent_upper = Quat::Identity();
+    Quat frame_lower = Quat::Identity(), parent_lower = Quat::Identity();
   };
   std::shared_ptr<const Skeleton> skeleton_;
   FeatureJointMap map_;
   Quat torso_to_rest_ = Quat::Identity();
   PelvisFacing pelvis_;  // FeatureExtractor::pelvis_facing()
+  std::vector<Quat> torso_pose_;    // local rotations of undriven joints; empty: identity
+  std::vector<Vec3> pose_points_;   // joint positions in the torso (or rest) pose
+  Quat map_root_frame_ = Quat::Identity();  // the feature root's world rotation in it
   Limb arms_[2], legs_[2];  // [left, right]
 };
 

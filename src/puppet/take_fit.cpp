@@ -143,7 +143,7 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
   // The rigid torso: rest points about the root, each weighted by the number of
   // feature joints it carries (a torso error at a shoulder or hip moves its whole
   // limb), which minimises the summed squared feature error of a rigid torso.
-  const auto rest = skeleton_->rest_positions_m();
+  const auto& rest = pose_points_;  // the rest pose's, or the torso pose's
   const Vec3 rest_left = torso_to_rest_ * Vec3::UnitX();
   const Vec3 world_up = torso_to_rest_ * Vec3::UnitY();  // the rig's up (pose() keeps it)
   using FJ = FeatureJoint;
@@ -166,7 +166,9 @@ Expected<Take> Retargeter::fit(const Clip& human, const FitOptions& options) con
   for (int f = 0; f < human.frames; ++f) {
     forward_kinematics(human, f, positions, rotations);
     PuppetPose pose;
-    Quat root_world = rotations[map_.root];
+    // The turn of the whole torso (or rest) pose: the root's world rotation less its
+    // rotation in that pose.
+    Quat root_world = rotations[map_.root] * map_root_frame_.conjugate();
     if (options.torso == FitOptions::Torso::rigid) {
       const Mat3 body_R_world = body_frame(positions, positions[map_.root], world_up, previous_left);
       previous_left = body_R_world.row(0).transpose();

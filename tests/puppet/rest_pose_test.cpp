@@ -10,6 +10,7 @@
 #include "io/bvh.hpp"
 #include "io/motion_file.hpp"
 #include "puppet/retarget.hpp"
+#include "puppet/standing_pose.hpp"
 #include "skeleton/kinematics.hpp"
 #include "support/data.hpp"
 
@@ -157,25 +158,47 @@ TEST_F(RestPose, FeaturesDoNotDependOnRestPoseBoneAxesUpAxisOrUnit) {
 }
 
 // A take (fitted to the original's motion) retargeted onto each rig gives the features
-// it gives on the original. Not yet for the rig whose bones lie along +X: retargeting
-// keeps the torso's rest shape (spine, clavicles, hips), and that rig's rest torso is
-// a straight line; its torso shape would have to come from the motion.
+// it gives on the original. The rig whose bones lie along +X has a rest pose that does
+// not stand (a straight line), so its torso comes from its motion (standing_pose): the
+// take on it gives what it gives on the original with the torso of the same frame.
 TEST_F(RestPose, ATakeRetargetedOntoEachRigGivesTheSameFeatures) {
   auto take = take_from_human_clip(original_);
   ASSERT_TRUE(take) << take.error().describe();
-  auto onto = [&](const Clip& rig) -> FeatureMatrix {
-    auto clip = retarget(*take, rig.skeleton, 60.0);
+  auto onto = [&](const Clip& rig, std::span<const Quat> torso_pose) -> FeatureMatrix {
+    auto retargeter = Retargeter::create(rig.skeleton, nullptr, torso_pose);
+    EXPECT_TRUE(retargeter) << retargeter.error().describe();
+    auto poses = resample_take(*take, 60.0);
+    EXPECT_TRUE(poses);
+    auto clip = retargeter->clip(*poses, 60.0);
     EXPECT_TRUE(clip) << clip.error().describe();
     return FeatureExtractor::create(rig.skeleton)->run(*clip);
   };
-  const FeatureMatrix expected = onto(original_);
+  // Rigs whose rest pose stands keep it (CMU's retargeting is unchanged).
   for (const Rig& rig : rigs_) {
-    if (rig.name == "bones along +X") continue;
-    SCOPED_TRACE(rig.name);
-    const FeatureMatrix features = onto(rig.clip);
-    ASSERT_EQ(features.rows(), expected.rows());
-    EXPECT_LT((features - expected).cwiseAbs().maxCoeff(), 1e-3f);
+    const auto torso_pose = torso_pose_for(rig.clip);
+    ASSERT_TRUE(torso_pose);
+    EXPECT_EQ(torso_pose->empty(), rig.name != "bones along +X") << rig.name;
   }
+  ASSERT_TRUE(torso_pose_for(original_)->empty());
+  const FeatureMatrix expected = onto(original_, {});
+  const FeatureMatrix standing = onto(original_, *standing_pose(original_));
+  for (const Rig& rig : rigs_) {
+    SCOPED_TRACE(rig.name);
+    const auto torso_pose = torso_pose_for(rig.clip);
+    const FeatureMatrix features = onto(rig.clip, *torso_pose);
+    const FeatureMatrix& reference = torso_pose->empty() ? expected : standing;
+    ASSERT_EQ(features.rows(), reference.rows());
+    EXPECT_LT((features - reference).cwiseAbs().maxCoeff(), 1e-3f);
+    // retarget() and the index take the same torso: the +X rig's standing torso is
+    // not its straight-line rest pose.
+    if (!torso_pose->empty()) {
+      EXPECT_GT((onto(rig.clip, {}) - reference).cwiseAbs().maxCoeff(), 0.05f);
+    }
+  }
+  // How far the clip's standing torso is from the original's rest torso (a figure for
+  // docs/formats.md; the two are different poses, not a tolerance).
+  std::printf("standing torso vs rest torso: features differ by up to %.1f mm\n",
+              1000.0 * static_cast<double>((standing - expected).cwiseAbs().maxCoeff()));
   // The fit is rest-pose invariant too: the Z-up rig's clip fits the same take.
   auto z_up_take = take_from_human_clip(rigs_[2].clip);
   ASSERT_TRUE(z_up_take) << z_up_take.error().describe();
@@ -183,6 +206,19 @@ TEST_F(RestPose, ATakeRetargetedOntoEachRigGivesTheSameFeatures) {
   for (std::size_t f = 0; f < take->poses.size(); ++f) {
     for (int k = 0; k < kPuppetAngleCount; ++k) {
       worst = std::max(worst, std::abs(puppet_angle(take->poses[f], k) - puppet_angle(z_up_take->poses[f], k)));
+    }
+  }
+  EXPECT_LT(worst, 0.5);  // degrees
+
+  // And the +X rig's clip fits the take the original fits with the same standing torso.
+  auto along_x_take = take_from_human_clip(rigs_[1].clip);
+  ASSERT_TRUE(along_x_take) << along_x_take.error().describe();
+  auto standing_fit = Retargeter::create(original_.skeleton, nullptr, *standing_pose(original_))->fit(original_);
+  ASSERT_TRUE(standing_fit) << standing_fit.error().describe();
+  worst = 0;
+  for (std::size_t f = 0; f < standing_fit->poses.size(); ++f) {
+    for (int k = 0; k < kPuppetAngleCount; ++k) {
+      worst = std::max(worst, std::abs(puppet_angle(standing_fit->poses[f], k) - puppet_angle(along_x_take->poses[f], k)));
     }
   }
   EXPECT_LT(worst, 0.5);  // degrees
