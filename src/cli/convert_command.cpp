@@ -1,11 +1,13 @@
 // `puppetsearch convert IN OUT`: any clip, or a frame range of it, out as BVH, FBX or glTF,
-// optionally resampled.
+// optionally resampled, optionally re-expressed on another rig (rest pose, up axis,
+// BVH length unit) with the same joint positions (features/rig_expression.hpp).
 #include <charconv>
 #include <cstdio>
 #include <memory>
 
 #include "cli/commands.hpp"
 #include "features/resample.hpp"
+#include "features/rig_expression.hpp"
 #include "io/assimp_reader.hpp"
 #include "io/bvh.hpp"
 #include "io/motion_writer.hpp"
@@ -20,6 +22,9 @@ struct ConvertArgs {
   std::string output;
   std::string range;
   double fps = 0;
+  std::string rest = "as-is";
+  std::string up = "y";
+  std::string unit;  // empty: the writer's own (BVH: centimetres)
   InputOptions input_options;
 };
 
@@ -39,6 +44,14 @@ Run add_convert_command(CLI::App& app) {
                       "frames START:END of the input, 0-based, END exclusive (e.g. 120:480)");
   command->add_option("--fps", args->fps, "resample to this frame rate (slerp of rotations)")
       ->check(CLI::Range(0.1, 10000.0));  // the frame rates a BVH file may declare
+  command->add_option("--rest", args->rest,
+                      "rest pose of the written rig, the motion unchanged: as-is, a-pose (arms and "
+                      "forearms 45 degrees down) or along-x (every bone along its joint's local +X)")
+      ->check(CLI::IsMember({"as-is", "a-pose", "along-x"}));
+  command->add_option("--up", args->up, "up axis of the written rig: y, or z (the whole motion turned to stand along +Z)")
+      ->check(CLI::IsMember({"y", "z"}));
+  command->add_option("--unit", args->unit, "length unit of a written BVH: m, cm (the default), mm or inch")
+      ->check(CLI::IsMember({"m", "cm", "mm", "inch"}));
   add_input_options(*command, args->input_options);
   return [args] {
     const std::string ext = std::filesystem::path(args->output).extension().string();
@@ -46,6 +59,9 @@ Run add_convert_command(CLI::App& app) {
     if (!format) {
       return report(make_error(ErrorKind::usage, "output '{}' must end in .bvh, .fbx, .gltf or .glb",
                                args->output));
+    }
+    if (!args->unit.empty() && *format != MotionFormat::bvh) {
+      return report(make_error(ErrorKind::usage, "--unit is for BVH output; {} carries its own unit", args->output));
     }
     const auto input = resolve_input(args->input);
     for (const auto& output : written_files(args->output, *format)) {
@@ -67,6 +83,18 @@ Run add_convert_command(CLI::App& app) {
       auto resampled = resample(result, args->fps);
       if (!resampled) return report(resampled.error());
       result = std::move(*resampled);
+    }
+    if (args->rest != "as-is" || args->up != "y") {
+      JointMapping mapping;
+      auto loaded = args->input_options.load_mapping(mapping);
+      if (!loaded) return report(loaded.error());
+      auto expressed = re_express(result, *parse_rest_choice(args->rest), *parse_up_choice(args->up), *loaded);
+      if (!expressed) return report(with_context(expressed.take_error(), "", input.string()));
+      result = std::move(*expressed);
+    }
+    if (!args->unit.empty()) {
+      // The BVH writer writes centimetres: lengths scaled so its numbers are in the unit.
+      result = scaled_lengths(result, 0.01 / *parse_length_unit(args->unit));
     }
     if (const auto written = write_motion(result, args->output, *format); !written) {
       return report(written.error());

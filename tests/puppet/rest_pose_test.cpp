@@ -1,12 +1,13 @@
 // Rest-pose invariance: the same motion on rigs with other rest poses, bone axes, up
-// axes and units (the staged CMU BVH re-expressed inside the test, the joints' world
-// positions unchanged) gives the same features, and a take retargeted onto each the
+// axes and units (the staged CMU BVH re-expressed by features/rig_expression.hpp, the
+// joints' world positions unchanged) gives the same features, and a take retargeted onto each the
 // same features as onto the original.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "features/body_features.hpp"
+#include "features/rig_expression.hpp"
 #include "io/bvh.hpp"
 #include "io/motion_file.hpp"
 #include "puppet/retarget.hpp"
@@ -23,58 +24,10 @@ Quat about(const Vec3& axis, double degrees) {
   return Quat(Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized()));
 }
 
-// The clip re-expressed with each joint's frame turned by change[j] (W'_j = W_j C_j):
-// offsets o'_j = C_parent^-1 o_j, rotations q'_j = C_parent^-1 q_j C_j. World positions
-// are unchanged; the rest pose (every rotation the identity) is another.
-Clip with_bone_frames(const Clip& clip, const std::vector<Quat>& change) {
-  const Skeleton& s = *clip.skeleton;
-  auto parent_change = [&](int j) { return s.parent(j) < 0 ? Quat::Identity() : change[s.parent(j)]; };
-  RawSkeleton raw;
-  raw.name = s.name();
-  for (int j = 0; j < s.size(); ++j) {
-    raw.add(s.joint_name(j), s.parent(j), parent_change(j).conjugate() * s.offset_m(j), s.is_end_site(j));
-  }
-  Clip out = clip;
-  out.skeleton = std::make_shared<const Skeleton>(Skeleton::build(raw).value());
-  const int n = s.size();
-  for (int f = 0; f < clip.frames; ++f) {
-    for (int j = 0; j < n; ++j) {
-      Quat& q = out.rotations[static_cast<std::size_t>(f) * n + j];
-      q = s.is_end_site(j) ? Quat::Identity() : (parent_change(j).conjugate() * q * change[j]).normalized();
-    }
-    for (std::size_t t = 0; t < clip.translated_joints.size(); ++t) {
-      Vec3& v = out.translations[static_cast<std::size_t>(f) * clip.translated_joints.size() + t];
-      v = parent_change(clip.translated_joints[t]).conjugate() * v;
-    }
-  }
-  return out;
-}
-
-// The whole world turned by `world` (a Z-up rig standing along +Z at rest).
-Clip turned_world(const Clip& clip, const Quat& world) {
-  const Skeleton& s = *clip.skeleton;
-  RawSkeleton raw;
-  raw.name = s.name();
-  for (int j = 0; j < s.size(); ++j) raw.add(s.joint_name(j), s.parent(j), world * s.offset_m(j), s.is_end_site(j));
-  Clip out = clip;
-  out.skeleton = std::make_shared<const Skeleton>(Skeleton::build(raw).value());
-  for (Quat& q : out.rotations) q = (world * q * world.conjugate()).normalized();
-  for (Vec3& v : out.translations) v = world * v;
-  return out;
-}
-
 // Through a BVH file whose numbers are in metres times `units_per_m` / 100 centimetres
 // (the writer writes centimetres): read back with the unit guessed.
 Clip through_bvh_in(const Clip& clip, double units_per_m) {
-  const Skeleton& s = *clip.skeleton;
-  const double k = units_per_m / 100.0;
-  RawSkeleton raw;
-  raw.name = s.name();
-  for (int j = 0; j < s.size(); ++j) raw.add(s.joint_name(j), s.parent(j), k * s.offset_m(j), s.is_end_site(j));
-  Clip scaled = clip;
-  scaled.skeleton = std::make_shared<const Skeleton>(Skeleton::build(raw).value());
-  for (Vec3& v : scaled.translations) v *= k;
-  auto read = parse_bvh(format_bvh(scaled), "rig.bvh");
+  auto read = parse_bvh(format_bvh(scaled_lengths(clip, units_per_m / 100.0)), "rig.bvh");
   EXPECT_TRUE(read) << read.error().describe();
   return *read;
 }
@@ -92,26 +45,22 @@ class RestPose : public ::testing::Test {
     original_ = slice(*clip, 0, std::min(clip->frames, 240)).value();
     const Skeleton& s = *original_.skeleton;
 
-    // A-pose: arms and forearms 45 degrees down at rest.
-    std::vector<Quat> a_pose(s.size(), Quat::Identity());
-    for (const auto& [joint, sign] : {std::pair{"lShldr", 1.0}, {"lForeArm", 1.0}, {"rShldr", -1.0}, {"rForeArm", -1.0}}) {
-      a_pose[*s.find(joint)] = about(Vec3::UnitZ(), sign * 45.0);
+    // A-pose: arms and forearms turned 45 degrees down at rest.
+    auto a_pose = a_pose_frames(s);
+    ASSERT_TRUE(a_pose) << a_pose.error().describe();
+    const Clip a_rig = with_joint_frames(original_, *a_pose);
+    const auto before = s.rest_positions_m(), after = a_rig.skeleton->rest_positions_m();
+    for (const auto& [from, to] : {std::pair{"lShldr", "lForeArm"}, {"lForeArm", "lHand"}, {"rShldr", "rForeArm"}, {"rForeArm", "rHand"}}) {
+      const Vec3 was = before[*s.find(to)] - before[*s.find(from)], is = after[*s.find(to)] - after[*s.find(from)];
+      EXPECT_NEAR(std::acos(was.normalized().dot(is.normalized())) * 180.0 / kPi, 45.0, 1e-6) << from;
+      EXPECT_LT(is.normalized().y(), was.normalized().y() - 0.5) << from;
     }
     // Every bone along its own local +X (a game studio's rig), each twisted about it
     // by another angle: at rest the whole skeleton lies along one line.
-    std::vector<Quat> along_x(s.size(), Quat::Identity());
-    for (int j = 0; j < s.size(); ++j) {
-      for (int k = j + 1; k < s.size(); ++k) {
-        if (s.parent(k) != j) continue;
-        if (s.offset_m(k).norm() > 1e-9) {
-          along_x[j] = Quat::FromTwoVectors(Vec3::UnitX(), s.offset_m(k)) * about(Vec3::UnitX(), 37.0 * j);
-        }
-        break;
-      }
-    }
+    const std::vector<Quat> along_x = along_x_frames(s, 37.0);
     rigs_ = {
-        {"A-pose", with_bone_frames(original_, a_pose)},
-        {"bones along +X", with_bone_frames(original_, along_x)},
+        {"A-pose", a_rig},
+        {"bones along +X", with_joint_frames(original_, along_x)},
         {"Z-up", turned_world(original_, about(Vec3::UnitX(), 90.0))},
         {"centimetres", through_bvh_in(original_, 100.0)},
         {"inches", through_bvh_in(original_, 1.0 / 0.0254)},
