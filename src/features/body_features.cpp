@@ -186,7 +186,7 @@ void FeatureExtractor::run_frames(const Clip& clip, int first, Eigen::Ref<Featur
   std::array<int, kFeatureJointCount> feature_slots{};
   for (int k = 0; k < kFeatureJointCount; ++k) feature_slots[k] = slot_of_joint_[map_.joints[k]];
   auto slot_of = [&](FeatureJoint joint) { return feature_slots[static_cast<int>(joint)]; };
-  const Vec3 up = clip_up(clip);
+  const auto [up, pelvis] = clip_body(clip);
   Vec3 previous_left = along_ground(rest_left_, up);
 
   for (Eigen::Index row = 0; row < out.rows(); ++row) {
@@ -213,7 +213,7 @@ void FeatureExtractor::run_frames(const Clip& clip, int first, Eigen::Ref<Featur
     const BodyPoints points{pos[root_slot], pos[slot_of(FeatureJoint::left_hip)],
                             pos[slot_of(FeatureJoint::right_hip)], pos[slot_of(FeatureJoint::left_shoulder)],
                             pos[slot_of(FeatureJoint::right_shoulder)]};
-    const Mat3 body_R_world = body_frame_from_positions(points, pelvis_, up, previous_left);
+    const Mat3 body_R_world = body_frame_from_positions(points, pelvis, up, previous_left);
     previous_left = body_R_world.row(0).transpose();
     const Vec3 origin = pos[root_slot];
     if (roots != nullptr) {
@@ -234,20 +234,46 @@ void FeatureExtractor::run_frames(const Clip& clip, int first, Eigen::Ref<Featur
   }
 }
 
-Vec3 FeatureExtractor::clip_up(const Clip& clip) const {
-  if (rest_stands_ || clip.frames <= 0) return rest_up_;
+Vec3 FeatureExtractor::clip_up(const Clip& clip) const { return clip_body(clip).first; }
+
+std::pair<Vec3, PelvisFacing> FeatureExtractor::clip_body(const Clip& clip) const {
+  if (rest_stands_ || clip.frames <= 0) return {rest_up_, pelvis_};
   // Up to 64 frames spread over the clip: where, on average, is the neck from the feet?
   std::vector<Vec3> positions(static_cast<std::size_t>(skeleton_->size()));
   std::vector<Quat> rotations(positions.size());
-  auto joint = [&](FeatureJoint j) { return positions[static_cast<std::size_t>(map_.joints[static_cast<int>(j)])]; };
-  Vec3 sum = Vec3::Zero();
+  auto joint = [&](std::span<const Vec3> at, FeatureJoint j) -> const Vec3& {
+    return at[static_cast<std::size_t>(map_.joints[static_cast<int>(j)])];
+  };
   const int samples = std::min(clip.frames, 64);
+  std::vector<Vec3> pelvis(3 * static_cast<std::size_t>(samples));  // root, left hip, right hip
+  Vec3 sum = Vec3::Zero();
   for (int i = 0; i < samples; ++i) {
     const int frame = static_cast<int>(static_cast<long long>(i) * clip.frames / samples);
     forward_kinematics(clip, frame, positions, rotations);
-    sum += joint(FeatureJoint::neck) - 0.5 * (joint(FeatureJoint::left_foot) + joint(FeatureJoint::right_foot));
+    sum += joint(positions, FeatureJoint::neck) -
+           0.5 * (joint(positions, FeatureJoint::left_foot) + joint(positions, FeatureJoint::right_foot));
+    pelvis[3 * i] = positions[static_cast<std::size_t>(map_.root)];
+    pelvis[3 * i + 1] = joint(positions, FeatureJoint::left_hip);
+    pelvis[3 * i + 2] = joint(positions, FeatureJoint::right_hip);
   }
-  return snap_to_axis(sum);
+  const Vec3 up = snap_to_axis(sum);
+  // Its pelvis faces as it does on average in those frames: the hips' left crossed
+  // with up, in the pelvis's basis, as pelvis_facing_at_rest measures a rest pose
+  // (the root's side of the hips from the majority of frames).
+  double above = 0;
+  for (int i = 0; i < samples; ++i) {
+    above += (pelvis[3 * i] - 0.5 * (pelvis[3 * i + 1] + pelvis[3 * i + 2])).dot(up) < 0.0 ? -1.0 : 1.0;
+  }
+  PelvisFacing facing;
+  facing.up_sign = above < 0.0 ? -1.0 : 1.0;
+  Vec3 forward = Vec3::Zero();
+  for (int i = 0; i < samples; ++i) {
+    const Vec3 left = along_ground(pelvis[3 * i + 1] - pelvis[3 * i + 2], up);
+    const auto basis = pelvis_basis(pelvis[3 * i], pelvis[3 * i + 1], pelvis[3 * i + 2], facing.up_sign);
+    if (basis && left.norm() > 1e-9) forward += basis->transpose() * left.normalized().cross(up);
+  }
+  if (forward.norm() > 1e-9) facing.facing = forward.normalized();
+  return {up, facing};
 }
 
 FeatureMatrix FeatureExtractor::run(const Clip& clip) const {

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <optional>
+#include <utility>
 #include <span>
 #include <vector>
 
@@ -59,6 +60,11 @@ class FeatureExtractor {
   // The up of a clip on this skeleton: rest_up() if the rest pose stands, else the
   // world axis along which the clip's neck is, on average, above its feet.
   Vec3 clip_up(const Clip& clip) const;
+  // The up and the pelvis's facing the features of a clip on this skeleton use:
+  // rest_up() and pelvis_facing() if the rest pose stands, else both measured from
+  // the clip (its pelvis facing as it does on average, as a standing rest pose's
+  // forward is measured), since such a rig has no standing pose to say where it faces.
+  std::pair<Vec3, PelvisFacing> clip_body(const Clip& clip) const;
 
   // Features of frames [first, first + out.rows()) of the clip into `out`
   // (out.cols() == kFeatureDims). The clip must use this extractor's skeleton.

@@ -110,6 +110,9 @@ Expected<Retargeter> Retargeter::create(std::shared_ptr<const Skeleton> human,
     const BodyPoints points{at[r.map_.root], at[joint(FeatureJoint::left_hip)], at[joint(FeatureJoint::right_hip)],
                             at[joint(FeatureJoint::left_shoulder)], at[joint(FeatureJoint::right_shoulder)]};
     const Vec3 hips = along_ground(points.left_hip - points.right_hip, up);
+    // Its pelvis faces as it does in that pose, which stands (FeatureExtractor::clip_body
+    // measures a clip's pelvis in the same way).
+    r.pelvis_ = pelvis_facing_at_rest(points.root, points.left_hip, points.right_hip, up);
     const Mat3 body_R_world = body_frame_from_positions(points, r.pelvis_, up, hips);
     r.torso_to_rest_ = Quat(Mat3(body_R_world.transpose())).normalized();
     r.map_root_frame_ = frames[r.map_.root];
