@@ -23,6 +23,7 @@
 #include "io/asf_amc.hpp"
 #include "io/assimp_reader.hpp"
 #include "io/motion_file.hpp"
+#include "puppet/standing_pose.hpp"
 
 namespace ps {
 
@@ -175,6 +176,14 @@ Expected<ClipRecord> clip_record(const Clip& source, const std::filesystem::path
   }
   // The mapping goes with the skeleton, so every later path maps its joints the same way.
   record.skeleton_json = skeleton_json(*clip->skeleton, settings.mapping);
+  // A rig whose rest pose does not stand keeps a standing pose from its motion for
+  // retargeting (stored_skeleton.hpp); rigs that stand keep the JSON they had.
+  auto torso_pose = torso_pose_for(*clip, settings.mapping);
+  if (!torso_pose) return with_context(torso_pose.take_error(), "", file.string());
+  if (!torso_pose->empty()) {
+    record.skeleton_key = record.skeleton_json;
+    record.skeleton_json = skeleton_json(*clip->skeleton, settings.mapping, *torso_pose);
+  }
   const int rows = static_cast<int>(features.rows());
   for (const Segment& segment : *segments) {
     int first = std::min(index_frame_at(segment.start_frame, clip->fps, feature_fps), rows - 1);

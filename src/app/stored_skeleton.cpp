@@ -1,11 +1,14 @@
 #include "app/stored_skeleton.hpp"
 #include "core/json_text.hpp"
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 namespace ps {
 
-std::string skeleton_json(const Skeleton& skeleton, const JointMapping* mapping) {
+std::string skeleton_json(const Skeleton& skeleton, const JointMapping* mapping,
+                          std::span<const Quat> torso_pose) {
   nlohmann::json joints = nlohmann::json::array();
   for (int j = 0; j < skeleton.size(); ++j) {
     const Vec3& offset = skeleton.offset_m(j);
@@ -18,6 +21,11 @@ std::string skeleton_json(const Skeleton& skeleton, const JointMapping* mapping)
   // Only with a mapping, so that a skeleton imported without one keeps the JSON (and
   // the row) it had before mappings were stored.
   if (mapping != nullptr && !mapping->empty()) out["mapping"] = *mapping;
+  if (!torso_pose.empty()) {
+    nlohmann::json pose = nlohmann::json::array();
+    for (const Quat& q : torso_pose) pose.push_back({q.w(), q.x(), q.y(), q.z()});
+    out["torso_pose"] = std::move(pose);
+  }
   return json_text(out);
 }
 
@@ -37,6 +45,21 @@ Expected<StoredSkeleton> skeleton_from_json(const std::string& json) {
       if (!mapping) return mapping.take_error();
       out.mapping = std::move(*mapping);
     }
+    if (parsed.contains("torso_pose")) {
+      for (const auto& q : parsed.at("torso_pose")) {
+        const Quat rotation(q.at(0).get<double>(), q.at(1).get<double>(), q.at(2).get<double>(),
+                            q.at(3).get<double>());
+        if (!(std::abs(rotation.norm() - 1.0) < 1e-3)) {
+          return make_error(ErrorKind::bad_input, "the index's skeleton is corrupt: its torso pose holds a "
+                                                  "rotation that is not a unit quaternion");
+        }
+        out.torso_pose.push_back(rotation);
+      }
+      if (out.torso_pose.size() != raw.joints.size()) {
+        return make_error(ErrorKind::bad_input, "the index's skeleton is corrupt: a torso pose of {} joints for {}",
+                          out.torso_pose.size(), raw.joints.size());
+      }
+    }
   } catch (const nlohmann::json::exception& e) {
     return make_error(ErrorKind::bad_input, "the index's skeleton is corrupt: {}", e.what());
   }
@@ -51,7 +74,7 @@ Expected<std::shared_ptr<const QuerySkeleton>> QuerySkeleton::create(StoredSkele
     return make_error(ErrorKind::usage,
                       "the index has no human skeleton to retarget the puppet to; import clips first");
   }
-  auto retargeter = Retargeter::create(stored.skeleton, stored.mapping_or_null());
+  auto retargeter = Retargeter::create(stored.skeleton, stored.mapping_or_null(), stored.torso_pose);
   if (!retargeter) return retargeter.take_error();
   auto extractor = FeatureExtractor::create(stored.skeleton, stored.mapping_or_null());
   if (!extractor) return extractor.take_error();

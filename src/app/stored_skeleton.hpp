@@ -22,14 +22,20 @@ namespace ps {
 struct StoredSkeleton {
   std::shared_ptr<const Skeleton> skeleton;
   JointMapping mapping;  // empty: the feature joints are found by name
+  // A rig whose rest pose does not stand: the standing pose measured from its first
+  // imported clip (puppet/standing_pose.hpp), whose torso retargeting keeps. Empty
+  // for every rig that stands at rest.
+  std::vector<Quat> torso_pose;
 
   const JointMapping* mapping_or_null() const { return mapping.empty() ? nullptr : &mapping; }
 };
 
 // The index's JSON for a skeleton: {"joints": [{name, parent, offset_m, end_site}...]}
-// and, when a mapping is given and not empty, "mapping": {feature joint: joint name}.
+// and, when a mapping is given and not empty, "mapping": {feature joint: joint name},
+// and when a torso pose is given, "torso_pose": [[w, x, y, z] per joint].
 // No name: identical skeletons of different files share one row of the index.
-std::string skeleton_json(const Skeleton& skeleton, const JointMapping* mapping = nullptr);
+std::string skeleton_json(const Skeleton& skeleton, const JointMapping* mapping = nullptr,
+                          std::span<const Quat> torso_pose = {});
 Expected<StoredSkeleton> skeleton_from_json(const std::string& json);
 
 // A skeleton ready for queries: its retargeter and feature extractor, built once.

@@ -72,7 +72,8 @@ Expected<std::int64_t> Index::put_clip(const ClipRecord& record) {
     remove->bind(1, record.clip.path);
     if (auto done = remove->run(); !done) return done;
 
-    const std::string skeleton_hash = hex64(fnv1a(record.skeleton_json));
+    const std::string skeleton_hash =
+        hex64(fnv1a(record.skeleton_key.empty() ? record.skeleton_json : record.skeleton_key));
     auto skeleton = db_.prepare(
         "INSERT INTO skeletons(name, hash, definition) VALUES (?, ?, ?) "
         "ON CONFLICT(hash) DO UPDATE SET name = name RETURNING id");

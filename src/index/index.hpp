@@ -74,6 +74,10 @@ struct BehaviorData {
 struct ClipRecord {
   ClipEntry clip;
   std::string skeleton_json;  // the runtime skeleton (names, parents, offsets)
+  // What finds the skeleton's row when it is not skeleton_json (empty): the skeleton
+  // without the torso pose measured from this clip, so that the same rig's clips
+  // share a row (and the first one's torso pose).
+  std::string skeleton_key;
   std::vector<BehaviorData> behaviors;
 };
 

@@ -27,7 +27,7 @@ namespace {
 Eigen::VectorXf tpose_of(const std::string& file) {
   auto clip = read_motion(test::cmu(file));
   EXPECT_TRUE(clip) << clip.error().describe();
-  auto query = QuerySkeleton::create(StoredSkeleton{clip->skeleton, {}});
+  auto query = QuerySkeleton::create(StoredSkeleton{clip->skeleton, {}, {}});
   EXPECT_TRUE(query) << query.error().describe();
   return tpose_features(**query);
 }
