@@ -5,7 +5,6 @@
 // stored as before, without one.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 
 #include <filesystem>
 
@@ -19,6 +18,7 @@
 #include "puppet/standing_pose.hpp"
 #include "puppet/take_file.hpp"
 #include "support/data.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace ps {
 namespace {
@@ -26,11 +26,8 @@ namespace {
 class TorsoPoseIndex : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("ps_torso_pose_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_ / "clips");
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   std::vector<SkeletonEntry> import_folder(const std::filesystem::path& folder, const std::string& db) {
     ImportSettings settings;
@@ -45,7 +42,8 @@ class TorsoPoseIndex : public ::testing::Test {
     EXPECT_TRUE(skeletons) << skeletons.error().describe();
     return skeletons ? *skeletons : std::vector<SkeletonEntry>{};
   }
-  std::filesystem::path dir_;
+  test::ScratchDir scratch_{"torso_pose"};
+  const std::filesystem::path dir_ = scratch_.path();
 };
 
 TEST_F(TorsoPoseIndex, AlongXClipsShareOneRowWithTheirStandingPose) {

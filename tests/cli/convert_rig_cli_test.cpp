@@ -2,8 +2,6 @@
 // unit) keeps its joints' world positions, and bad combinations are refused.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
-
 #include <cmath>
 #include <filesystem>
 
@@ -11,6 +9,7 @@
 #include "io/motion_file.hpp"
 #include "skeleton/kinematics.hpp"
 #include "support/data.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace ps {
 namespace {
@@ -18,13 +17,10 @@ namespace {
 class ConvertRig : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("ps_convert_rig_" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir_);
     auto clip = read_motion(test::cmu("asf-amc/02/02_01.amc"));
     ASSERT_TRUE(clip) << clip.error().describe();
     original_ = slice(*clip, 0, 240).value();
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
   // The converted clip read back (its unit guessed), after a successful convert.
   Clip convert(const std::string& name, const std::string& options) {
@@ -46,7 +42,8 @@ class ConvertRig : public ::testing::Test {
     }
     return worst;
   }
-  std::filesystem::path dir_;
+  test::ScratchDir scratch_{"convert_rig"};
+  const std::filesystem::path dir_ = scratch_.path();
   Clip original_;
 };
 
