@@ -5,7 +5,6 @@
 // stored as before, without one.
 #include <gtest/gtest.h>
 
-
 #include <filesystem>
 
 #include "app/import.hpp"
