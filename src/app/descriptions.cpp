@@ -112,7 +112,10 @@ Expected<Descriptions> parse_descriptions(std::string_view text, const std::stri
                            "the span {:g}-{:g} s must start at 0 or later and end after it", span->first,
                            span->second);
       }
-      const std::string_view label = trim(rest.substr(second_tab + 1));
+      // The third column only: a fourth (a note, as for trial lines) is ignored, so no tab
+      // reaches the stored label.
+      const std::string_view third = rest.substr(second_tab + 1);
+      const std::string_view label = trim(third.substr(0, third.find('\t')));
       if (label.empty()) {
         return input_error(file_name, scanner.line_number(), second_column + static_cast<int>(second_tab) + 1,
                            "the span {:g}-{:g} s has no description", span->first, span->second);

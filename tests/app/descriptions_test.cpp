@@ -45,7 +45,7 @@ TEST(Descriptions, CmuIndexReads) {
 
 TEST(Descriptions, ReadsLabelledSpansBesideTrialLines) {
   const auto read = parse_descriptions("14_06\tjumping jacks, jog\n14_06\t0-3.6\tjumping jacks\n"
-                                       "14_06\t3.6s \xE2\x80\x93 8.5s\t jog in place \n"
+                                       "14_06\t3.6s \xE2\x80\x93 8.5s\t jog in place \tnote\n"
                                        "09_03\twalk - turn\tsubject 9\n",
                                        "d.tsv");
   ASSERT_TRUE(read) << read.error().describe();
@@ -54,7 +54,7 @@ TEST(Descriptions, ReadsLabelledSpansBesideTrialLines) {
   ASSERT_EQ(read->spans.at("14_06").size(), 2U);
   EXPECT_DOUBLE_EQ(read->spans.at("14_06")[1].from_s, 3.6);
   EXPECT_DOUBLE_EQ(read->spans.at("14_06")[1].to_s, 8.5);
-  EXPECT_EQ(read->spans.at("14_06")[1].text, "jog in place");
+  EXPECT_EQ(read->spans.at("14_06")[1].text, "jog in place");  // a fourth column is ignored, tab and all
 }
 
 TEST(Descriptions, RefusesSpansThatRunBackwardsOrSayNothing) {
