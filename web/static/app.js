@@ -95,7 +95,10 @@ stream.onerror = () => status('live stream interrupted; reconnecting…');
 setInterval(() => {
   const l = stats.frameLatencyMs; if (!l.length) return;
   const sorted = [...l].sort((a, b) => a - b);
-  debug('frame', `frame → screen: median ${sorted[sorted.length >> 1].toFixed(1)} ms over ${sorted.length} frames`);
+  // Below zero only by the clock sync's error (up to half its round trip, a loaded machine's).
+  const median = sorted[sorted.length >> 1];
+  const within = median < 0 ? ` (measured ${median.toFixed(1)}, within the clock's ±${(stats.clockRttMs / 2).toFixed(1)})` : '';
+  debug('frame', `frame → screen: median ${Math.max(0, median).toFixed(1)} ms${within} over ${sorted.length} frames`);
   if (stats.resultsShownMs.length) debug('results', `results shown ${stats.resultsShownMs.at(-1).toFixed(0)} ms after the end of the performance`);
   debug('clock', `clock sync round trip ${stats.clockRttMs.toFixed(1)} ms`);
 }, 1000);
