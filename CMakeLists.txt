@@ -14,7 +14,9 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g -DNDEBUG")
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   # Paths relative to the checkout, so that clones in other folders share the cache.
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${CMAKE_COMMAND};-E;env;CCACHE_BASEDIR=${CMAKE_SOURCE_DIR};CCACHE_NOHASHDIR=1;${CCACHE_PROGRAM}")
+  # The sloppiness lets ccache cache what the tests' precompiled headers build (ccache's
+  # manual, "Precompiled headers"; clang also needs -fno-pch-timestamp, below).
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CMAKE_COMMAND};-E;env;CCACHE_BASEDIR=${CMAKE_SOURCE_DIR};CCACHE_NOHASHDIR=1;CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime;${CCACHE_PROGRAM}")
 endif()
 
 option(PUPPETSEARCH_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
@@ -33,6 +35,24 @@ include(cmake/Simd.cmake)
 if(PUPPETSEARCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # One ASan runtime, shared, in programs and in the Python module alike: the module's
+    # tests preload it into the interpreter, and the programs they start inherit that
+    # (clang's default, a static runtime in each program, refuses to run beside it).
+    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libclang_rt.asan-${CMAKE_SYSTEM_PROCESSOR}.so
+                    OUTPUT_VARIABLE PUPPETSEARCH_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+    get_filename_component(asan_runtime_dir "${PUPPETSEARCH_ASAN_RUNTIME}" DIRECTORY)
+    add_link_options(-shared-libasan "LINKER:-rpath,${asan_runtime_dir}")
+  else()
+    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
+                    OUTPUT_VARIABLE PUPPETSEARCH_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+  endif()
+endif()
+if(PUPPETSEARCH_FUZZ AND PUPPETSEARCH_SANITIZE)
+  # Edge counters for libFuzzer's guidance in every library, so that one sanitizer
+  # build serves the tests and the fuzz targets (preset dev). Counters only, no
+  # comparison tracing: that would put a call on every comparison the tests make.
+  add_compile_options(-fsanitize-coverage=inline-8bit-counters,pc-table)
 endif()
 if(PUPPETSEARCH_SANITIZE OR PUPPETSEARCH_FUZZ)
   # The ranking's lane kernels for the default d = 5 only (retrieval/subspace_lanes.hpp):

@@ -41,8 +41,7 @@ if(PUPPETSEARCH_TESTS AND TARGET puppetsearch)
     # and libstdc++ with it (ASan finds the real __cxa_throw at start-up, before the
     # module would load it); the interpreter's own allocations are not this
     # project's leaks. UBSan stays on.
-    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
-                    OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set(asan_runtime "${PUPPETSEARCH_ASAN_RUNTIME}")  # the top CMakeLists.txt
     execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libstdc++.so
                     OUTPUT_VARIABLE cxx_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
     list(APPEND python_test_env "LD_PRELOAD=${asan_runtime}:${cxx_runtime}" "ASAN_OPTIONS=detect_leaks=0"

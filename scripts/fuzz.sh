@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (preset `fuzz`, clang + ASan + UBSan) and runs each
+# Builds the libFuzzer targets (preset `fuzz`, clang + ASan + UBSan; FUZZ_PRESET=dev
+# uses the dev build's, which scripts/test.sh has just built) and runs each
 # for SECONDS_PER_TARGET seconds (default 20). Crashing inputs land in
 # fuzz/regressions/<target>/ (replayed by tests/io/fuzz_regressions_test.cpp); the
 # exit status is non-zero if any target crashed, timed out or ran out of memory.
@@ -17,15 +18,16 @@ if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then
 fi
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 data="${PUPPETSEARCH_DATA:-$repo/../shared/mocap}"
-build="$repo/build/fuzz"
+preset="${FUZZ_PRESET:-fuzz}"
+build="$repo/build/$preset"
 # fuzz_assimp is not in the timed run: it finds crashes inside Debian's assimp 5.2.5
 # itself within a minute (fuzz/README.md), which would fail every run. Run it by hand.
 targets=(bvh asf amc frames take descriptions index_rows json_bodies)
 cd "$repo"
 
-echo "== building fuzz targets (preset fuzz)"
+echo "== building fuzz targets (preset $preset)"
 mkdir -p "$build"
-if ! { cmake --preset fuzz && cmake --build --preset fuzz -j2 --target "${targets[@]/#/fuzz_}"; } \
+if ! { cmake --preset "$preset" && cmake --build --preset "$preset" -j2 --target "${targets[@]/#/fuzz_}"; } \
      >"$build/fuzz-build.log" 2>&1; then
   tail -40 "$build/fuzz-build.log" >&2
   echo "fuzz build failed (log: $build/fuzz-build.log)" >&2

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test: the unit and real-data tests under AddressSanitizer and UBSan
-# (the `dev` preset), then each fuzz target for a bounded time.
+# (the `dev` preset, clang), then each fuzz target of that same build for a bounded time.
 # Environment: PUPPETSEARCH_DATA (default ../shared/mocap beside the checkout),
 # FUZZ_SECONDS per fuzz target (default 6: eight targets; their seeds and regressions
 # also replay in the unit tests; 0 skips fuzzing).
@@ -14,5 +14,5 @@ ctest --preset dev -j"$(nproc)" --timeout 600
 
 fuzz_seconds="${FUZZ_SECONDS:-6}"
 if [ "$fuzz_seconds" != "0" ]; then
-  scripts/fuzz.sh "$fuzz_seconds"
+  FUZZ_PRESET=dev scripts/fuzz.sh "$fuzz_seconds"  # the targets the dev build has made
 fi

@@ -20,6 +20,18 @@ function(puppetsearch_tests module)
   target_compile_definitions(ps_${module}_tests PRIVATE
     PUPPETSEARCH_DATA_DIR="${PUPPETSEARCH_DATA_DIR}"
     PUPPETSEARCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(PUPPETSEARCH_SANITIZE)
+    # One precompiled header per test program for what nearly every test includes:
+    # it halves the sanitizer build's test compilation. (Not -O0 for the tests: their
+    # unoptimised copies of Eigen's and the libraries' inline code would be the ones
+    # linked, and the libraries under test would run several times slower.)
+    target_link_libraries(ps_${module}_tests PRIVATE Eigen3::Eigen nlohmann_json::nlohmann_json)  # header-only
+    target_precompile_headers(ps_${module}_tests PRIVATE <gtest/gtest.h> <Eigen/Core> <nlohmann/json.hpp>
+                              <filesystem> <string> <vector>)
+    if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+      target_compile_options(ps_${module}_tests PRIVATE "SHELL:-Xclang -fno-pch-timestamp")
+    endif()
+  endif()
   if(TARGET puppetsearch)
     target_compile_definitions(ps_${module}_tests PRIVATE PUPPETSEARCH_CLI="$<TARGET_FILE:puppetsearch>")
     add_dependencies(ps_${module}_tests puppetsearch)

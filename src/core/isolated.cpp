@@ -26,11 +26,18 @@ bool write_all(int fd, const char* data, std::size_t size) {
   return true;
 }
 
-// GCC 12's AddressSanitizer does not lock its allocator around fork: a child forked
-// while another thread allocates can wait forever on the allocator's lock. Under it,
-// a process with other threads (import's readers) runs the step in-process instead.
+// The AddressSanitizer of GCC 12 and clang 14 does not lock its allocator around fork:
+// a child forked while another thread allocates can wait forever on the allocator's
+// lock. Under it, a process with other threads (import's readers) runs the step
+// in-process instead. (clang names the sanitizer through __has_feature only.)
 #if defined(__SANITIZE_ADDRESS__)
 constexpr bool kForkNeedsOneThread = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kForkNeedsOneThread = true;
+#else
+constexpr bool kForkNeedsOneThread = false;
+#endif
 #else
 constexpr bool kForkNeedsOneThread = false;
 #endif

@@ -26,9 +26,7 @@ function(puppetsearch_blender_addon_tests here runner out)
   endif()
   set(addon_env "PUPPETSEARCH_PYTHON_DIR=$<TARGET_FILE_DIR:ps_python>")
   if(PUPPETSEARCH_SANITIZE)
-    execute_process(COMMAND "${CMAKE_CXX_COMPILER}" -print-file-name=libasan.so
-                    OUTPUT_VARIABLE blender_asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
-    list(APPEND addon_env "PUPPETSEARCH_BLENDER_PRELOAD=${blender_asan_runtime}" "ASAN_OPTIONS=detect_leaks=0")
+    list(APPEND addon_env "PUPPETSEARCH_BLENDER_PRELOAD=${PUPPETSEARCH_ASAN_RUNTIME}" "ASAN_OPTIONS=detect_leaks=0")
   endif()
   # action: search with an imported BVH's action; apply: onto a renamed, re-rested rig;
   # puppet: record from the emulated puppet on a pseudo-terminal.
