@@ -74,8 +74,7 @@ export function trialOnly(hit) {
 
 export const selectedIds = () => cards.filter((c) => selected.has(c.hit.id)).map((c) => c.hit.id);
 export const cardsShown = () => cards.map((c) => ({ id: c.hit.id, stem: c.stem, format: c.format, span: spanOf(c.hit),
-  also: c.also.map((h) => ({ id: h.id, format: formatOf(h) })), quality: c.hit.quality, trial: trialOnly(c.hit),
-  description: c.hit.description, own: ownDescription(c.hit) }));
+  also: c.also.map((h) => ({ id: h.id, format: formatOf(h) })), quality: c.hit.quality, trial: trialOnly(c.hit) }));
 export const previewDraws = () => previews.map((p) => p.draws());
 
 export function initResults(opts) {
