@@ -1,9 +1,11 @@
 // Finding the 14 feature joints of any humanoid rig: names first (parse_joint_name),
-// chosen along the limb chains, the rest from the topology, a user mapping above all.
+// chosen along the limb chains, sides the names do not give from the rest pose, the
+// rest from the topology, a user mapping above all.
 #include <algorithm>
 #include <optional>
 #include <vector>
 
+#include "features/body_features.hpp"
 #include "features/feature_joints.hpp"
 #include "features/joint_names.hpp"
 
@@ -155,47 +157,162 @@ struct Found {
   std::string how;
 };
 
-// One limb: the middle joint (forearm, shin) by name, then the upper part nearest
-// above it and the end nearest below; failing names, the topology fills one gap.
-std::array<Found, 3> find_limb(const Finder& f, const Skeleton& s, const LimbParts& parts,
-                               NameSide side) {
+// One limb from its middle joint (forearm, shin): the upper part nearest above it and
+// the end nearest below, by name; failing names, the topology fills one gap.
+std::array<Found, 3> limb_from_middle(const Finder& f, const Skeleton& s, const LimbParts& parts,
+                                      NameSide side, int middle) {
   std::array<Found, 3> out;
-  const auto middles = f.candidates(parts.middle, side);
-  if (!middles.empty()) {
-    const int middle = middles.front();
-    out[1] = {middle, f.by_name(middle)};
-    if (auto upper = f.nearest_ancestor(middle, parts.upper, side)) {
-      out[0] = {*upper, f.by_name(*upper)};
-    } else if (s.parent(middle) >= 0) {
-      out[0] = {s.parent(middle), fmt::format("topology: the parent of '{}'", s.joint_name(middle))};
-    }
-    if (auto end = f.nearest_descendant(middle, parts.end, side)) {
-      out[2] = {*end, f.by_name(*end)};
-    } else {
-      int last = middle;  // below the middle's own run
-      while (auto child = f.first_child(last)) {
-        if (f.name(*child).part_word != f.name(last).part_word) {
-          out[2] = {*child, fmt::format("topology: the child of '{}'", s.joint_name(last))};
-          break;
-        }
-        last = *child;
-      }
-    }
-    return out;
+  out[1] = {middle, f.by_name(middle)};
+  if (auto upper = f.nearest_ancestor(middle, parts.upper, side)) {
+    out[0] = {*upper, f.by_name(*upper)};
+  } else if (s.parent(middle) >= 0) {
+    out[0] = {s.parent(middle), fmt::format("topology: the parent of '{}'", s.joint_name(middle))};
   }
-  // No middle by name: an upper part above an end, and the joint between them.
-  for (const int end : f.candidates(parts.end, side)) {
-    const auto upper = f.nearest_ancestor(end, parts.upper, side);
-    if (!upper) continue;
-    if (const auto middle = f.between(*upper, end)) {
-      out[0] = {*upper, f.by_name(*upper)};
-      out[1] = {*middle, fmt::format("topology: between '{}' and '{}'", s.joint_name(*upper),
-                                     s.joint_name(end))};
-      out[2] = {end, f.by_name(end)};
-      return out;
+  if (auto end = f.nearest_descendant(middle, parts.end, side)) {
+    out[2] = {*end, f.by_name(*end)};
+  } else {
+    int last = middle;  // below the middle's own run
+    while (auto child = f.first_child(last)) {
+      if (f.name(*child).part_word != f.name(last).part_word) {
+        out[2] = {*child, fmt::format("topology: the child of '{}'", s.joint_name(last))};
+        break;
+      }
+      last = *child;
     }
   }
   return out;
+}
+
+// One limb from its end (hand, foot) when no middle has a name: an upper part above
+// it and the joint between them; empty when there is no such upper part.
+std::optional<std::array<Found, 3>> limb_from_end(const Finder& f, const Skeleton& s, const LimbParts& parts,
+                                                  NameSide side, int end) {
+  const auto upper = f.nearest_ancestor(end, parts.upper, side);
+  if (!upper) return std::nullopt;
+  const auto middle = f.between(*upper, end);
+  if (!middle) return std::nullopt;
+  return std::array<Found, 3>{Found{*upper, f.by_name(*upper)},
+                              Found{*middle, fmt::format("topology: between '{}' and '{}'",
+                                                         s.joint_name(*upper), s.joint_name(end))},
+                              Found{end, f.by_name(end)}};
+}
+
+// One limb of a side: from the first middle by name, else from an end by name.
+std::array<Found, 3> find_limb(const Finder& f, const Skeleton& s, const LimbParts& parts,
+                               NameSide side) {
+  const auto middles = f.candidates(parts.middle, side);
+  if (!middles.empty()) return limb_from_middle(f, s, parts, side, middles.front());
+  for (const int end : f.candidates(parts.end, side)) {
+    if (auto chain = limb_from_end(f, s, parts, side, end)) return *chain;
+  }
+  return {};
+}
+
+bool complete(const std::array<Found, 3>& chain) {
+  return chain[0].joint && chain[1].joint && chain[2].joint;
+}
+
+// Exactly two whole limb chains whose names say no side ("Thigh1", "Thigh2"), neither
+// inside the other; empty when there are not exactly two.
+std::optional<std::array<std::array<Found, 3>, 2>> unsided_pair(const Finder& f, const Skeleton& s,
+                                                                const LimbParts& parts) {
+  std::vector<std::array<Found, 3>> chains;
+  auto add = [&](const std::array<Found, 3>& chain) {
+    if (!complete(chain)) return;
+    for (const auto& other : chains) {
+      for (const auto& a : chain) {
+        for (const auto& b : other) {
+          if (*a.joint == *b.joint || f.is_ancestor(*a.joint, *b.joint) || f.is_ancestor(*b.joint, *a.joint)) return;
+        }
+      }
+    }
+    chains.push_back(chain);
+  };
+  for (const int middle : f.candidates(parts.middle, NameSide::none)) {
+    add(limb_from_middle(f, s, parts, NameSide::none, middle));
+  }
+  if (chains.size() < 2) {
+    for (const int end : f.candidates(parts.end, NameSide::none)) {
+      if (auto chain = limb_from_end(f, s, parts, NameSide::none, end)) add(*chain);
+    }
+  }
+  if (chains.size() != 2) return std::nullopt;
+  return std::array<std::array<Found, 3>, 2>{chains[0], chains[1]};
+}
+
+// The first child of `joint`, an end site too (a foot's toe tip), if any.
+std::optional<int> any_child(const Skeleton& s, int joint) {
+  for (int k = joint + 1; k < s.size(); ++k) {
+    if (s.parent(k) == joint) return k;
+  }
+  return std::nullopt;
+}
+
+// Limbs whose names give no side ("Thigh1" and "Thigh2") are told apart where they
+// are at rest: against the left of the limbs whose names gave both sides, else, for
+// legs, the left of a body whose toes point forward (a foot's child lies ahead of it,
+// the hips above the feet). A pair neither tells apart, or that lies on one line (a
+// rest pose that does not stand), is left unfound, for the missing-joint error.
+void sides_by_geometry(const Finder& f, const Skeleton& s, std::array<Found, kFeatureJointCount>& found) {
+  auto index = [](FeatureJoint joint) { return static_cast<int>(joint); };
+  auto found_side = [&](const LimbParts& limb, int side) {
+    return std::all_of(std::begin(limb.joints[side]), std::end(limb.joints[side]),
+                       [&](FeatureJoint j) { return found[index(j)].joint.has_value(); });
+  };
+  auto any_side = [&](const LimbParts& limb, int side) {
+    return std::any_of(std::begin(limb.joints[side]), std::end(limb.joints[side]),
+                       [&](FeatureJoint j) { return found[index(j)].joint.has_value(); });
+  };
+  const auto rest = s.rest_positions_m();
+  auto top_of = [&](const LimbParts& limb, int side) { return rest[*found[index(limb.joints[side][0])].joint]; };
+  std::optional<Vec3> left;
+  std::string cue;
+  for (const auto* limb : {&kLegs, &kArms}) {
+    if (found_side(*limb, 0) && found_side(*limb, 1)) {
+      left = top_of(*limb, 0) - top_of(*limb, 1);
+      cue = fmt::format("the side of the {} named left", limb == &kLegs ? "legs" : "arms");
+      break;
+    }
+  }
+  for (const auto* limb : {&kLegs, &kArms}) {
+    if (any_side(*limb, 0) || any_side(*limb, 1)) continue;
+    const auto pair = unsided_pair(f, s, *limb);
+    if (!pair) continue;
+    const Vec3 across = rest[*(*pair)[0][0].joint] - rest[*(*pair)[1][0].joint];
+    std::optional<Vec3> axis = left;
+    std::string why = cue;
+    if (!axis && limb == &kLegs) {
+      const Vec3 up = 0.5 * (rest[*(*pair)[0][0].joint] + rest[*(*pair)[1][0].joint]) -
+                      0.5 * (rest[*(*pair)[0][2].joint] + rest[*(*pair)[1][2].joint]);
+      Vec3 forward[2];
+      bool toes = up.norm() > 1e-6;
+      for (int c = 0; c < 2 && toes; ++c) {
+        const int foot = *(*pair)[c][2].joint;
+        const auto toe = any_child(s, foot);
+        forward[c] = toe ? along_ground(rest[*toe] - rest[foot], up.normalized()) : Vec3::Zero();
+        toes = forward[c].norm() > 1e-6;
+      }
+      if (toes && forward[0].normalized().dot(forward[1].normalized()) > 0.5) {
+        axis = up.normalized().cross((forward[0].normalized() + forward[1].normalized()).normalized());
+        why = "the toes point forward";
+      }
+    }
+    if (!axis || !(axis->norm() > 1e-9)) continue;
+    const double apart = across.dot(axis->normalized());
+    if (!(std::abs(apart) > 0.25 * across.norm())) continue;
+    const int left_chain = apart > 0 ? 0 : 1;
+    for (int side = 0; side < 2; ++side) {
+      const auto& chain = (*pair)[side == 0 ? left_chain : 1 - left_chain];
+      for (int k = 0; k < 3; ++k) {
+        found[index(limb->joints[side][k])] = {
+            chain[k].joint, fmt::format("{}, {} by geometry ({})", chain[k].how, side == 0 ? "left" : "right", why)};
+      }
+    }
+    if (!left) {
+      left = top_of(*limb, 0) - top_of(*limb, 1);
+      cue = fmt::format("the side of the {} found left", limb == &kLegs ? "legs" : "arms");
+    }
+  }
 }
 
 // The joints whose names are nearest to what a feature joint is called, for the error.
@@ -250,6 +367,7 @@ Expected<FeatureJointMap> map_feature_joints(const Skeleton& skeleton, const Joi
       for (int k = 0; k < 3; ++k) found[index(limb->joints[side][k])] = chain[k];
     }
   }
+  sides_by_geometry(f, skeleton, found);
   const auto& neck_names = f.candidates(BodyPart::neck, NameSide::none);
   if (!neck_names.empty()) {
     found[index(FeatureJoint::neck)] = {neck_names.front(), f.by_name(neck_names.front())};

@@ -7,6 +7,7 @@
 
 #include "features/body_features.hpp"
 #include "features/joint_names.hpp"
+#include "features/rig_expression.hpp"
 #include "io/motion_file.hpp"
 #include "support/data.hpp"
 
@@ -220,6 +221,56 @@ TEST_F(RigConventions, TopologyFillsWhatNamesDoNotGive) {
             "Segment07");
   EXPECT_NE(odd_map->found_by[static_cast<int>(FeatureJoint::left_elbow)].find("between"),
             std::string::npos);
+}
+
+// Limbs whose names carry no side ("Thigh1", "Thigh2", numbered either way round) are
+// told apart by where they are at rest: against limbs named left and right, else by the
+// toes, which point forward; the features are the original's.
+TEST_F(RigConventions, LimbsWhoseNamesGiveNoSideAreToldApartByGeometry) {
+  auto numbered = [](bool legs, bool arms, bool left_first) {
+    std::map<std::string, std::string> table;
+    const char* first = left_first ? "1" : "2";
+    const char* second = left_first ? "2" : "1";
+    auto both = [&](const char* cmu, const char* part) {
+      table[std::string("l") + cmu] = std::string(part) + first;
+      table[std::string("r") + cmu] = std::string(part) + second;
+    };
+    if (legs) both("Thigh", "Thigh"), both("Shin", "Shin"), both("Foot", "Foot");
+    if (arms) both("Shldr", "UpperArm"), both("ForeArm", "ForeArm"), both("Hand", "Hand");
+    return table;
+  };
+  struct Case {
+    const char* name;
+    bool legs, arms;
+    const char* cue;
+  };
+  for (const Case& c : {Case{"legs", true, false, "arms named left"}, Case{"arms", false, true, "legs named left"},
+                        Case{"legs and arms", true, true, "toes point forward"}}) {
+    for (const bool left_first : {true, false}) {
+      SCOPED_TRACE(std::string(c.name) + (left_first ? ", 1 on the left" : ", 1 on the right"));
+      const Clip clip = renamed(original_, numbered(c.legs, c.arms, left_first), "");
+      auto extractor = FeatureExtractor::create(clip.skeleton);
+      ASSERT_TRUE(extractor) << extractor.error().message;
+      const auto& map = extractor->joint_map();
+      for (int k = 0; k < kFeatureJointCount; ++k) {
+        EXPECT_EQ(map.joints[k], map_.joints[k]) << feature_joint_name(k) << " by " << map.found_by[k];
+      }
+      const auto& how = map.found_by[static_cast<int>(c.legs ? FeatureJoint::right_knee : FeatureJoint::right_elbow)];
+      EXPECT_NE(how.find("right by geometry"), std::string::npos) << how;
+      EXPECT_NE(how.find(c.cue), std::string::npos) << how;
+      if (c.legs && c.arms) {  // the arms then follow the legs found by geometry
+        const auto& arm = map.found_by[static_cast<int>(FeatureJoint::left_hand)];
+        EXPECT_NE(arm.find("left by geometry (the side of the legs found left)"), std::string::npos) << arm;
+      }
+      EXPECT_LT((extractor->run(clip) - features_).cwiseAbs().maxCoeff(), 1e-6f);
+    }
+  }
+  // A rest pose along one line (every bone along +X) says nothing of sides: not found.
+  const Clip line = renamed(with_joint_frames(original_, along_x_frames(*original_.skeleton)),
+                            numbered(true, true, true), "");
+  const auto map = map_feature_joints(*line.skeleton);
+  ASSERT_FALSE(map);
+  EXPECT_NE(map.error().message.find("left_hip"), std::string::npos) << map.error().message;
 }
 
 TEST_F(RigConventions, ANonHumanoidNamesWhatIsMissingAndTheNearestCandidates) {
