@@ -78,7 +78,10 @@ Run add_bench_command(CLI::App& app) {
                     "query file of the (grown) set with its first and later queries and resident memory");
   command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
   command->add_flag("--json", args->json,
-                    "print a JSON array of {method, jvh, exact, threads, behaviors, busy_processes, median_ms, rank_median_ms, rank_speedup, baseline_median_ms}");
+                    "print a JSON array of rows: {row: \"ranking\", method, jvh, exact, threads, behaviors, busy_processes, median_ms, "
+                    "rank_median_ms, rank_speedup, baseline_median_ms}; with --startup also {row: \"load\", from, behaviors, ms, "
+                    "resident_mb} and {row: \"open\", method, pages, behaviors, file_mb, open_ms, first_query_ms, "
+                    "open_plus_first_ms, warm_query_ms, resident_mb: {open, first, warm}}");
   add_input_options(*command, args->input);
 
   return [args] {

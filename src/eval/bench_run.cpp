@@ -346,7 +346,8 @@ std::string bench_table(const BenchReport& report) {
 std::string bench_json(const BenchReport& report) {
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& row : report.rows) {
-    rows.push_back({{"method", row.method},
+    rows.push_back({{"row", "ranking"},
+                    {"method", row.method},
                     {"jvh", row.jvh},
                     {"exact", row.exact},
                     {"threads", row.threads},
@@ -357,6 +358,28 @@ std::string bench_json(const BenchReport& report) {
                     {"rank_speedup", row.rank_speedup ? nlohmann::json(*row.rank_speedup) : nlohmann::json(nullptr)},
                     {"baseline_median_ms", row.baseline_median_ms ? nlohmann::json(*row.baseline_median_ms)
                                                                   : nlohmann::json(nullptr)}});
+  }
+  // With --startup: the index's own loads, then the query file's open rows.
+  if (report.load_rows_ms && report.load_file_ms) {
+    for (const bool file : {false, true}) {
+      rows.push_back({{"row", "load"},
+                      {"from", file ? "query_file" : "rows"},
+                      {"behaviors", report.load_behaviors},
+                      {"ms", file ? *report.load_file_ms : *report.load_rows_ms},
+                      {"resident_mb", file ? report.load_file_rss_mb : report.load_rows_rss_mb}});
+    }
+  }
+  for (const auto& r : report.open_rows) {
+    rows.push_back({{"row", "open"},
+                    {"method", r.method},
+                    {"pages", r.cold ? "cold" : "cached"},
+                    {"behaviors", r.behaviors},
+                    {"file_mb", r.file_mb},
+                    {"open_ms", r.open_ms},
+                    {"first_query_ms", r.first_query_ms},
+                    {"open_plus_first_ms", r.open_ms + r.first_query_ms},
+                    {"warm_query_ms", r.warm_query_ms},
+                    {"resident_mb", {{"open", r.rss_open_mb}, {"first", r.rss_first_mb}, {"warm", r.rss_warm_mb}}}});
   }
   return json_text(rows, 2) + "\n";
 }

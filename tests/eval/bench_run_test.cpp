@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <map>
 #include <set>
 #include <tuple>
 
@@ -117,6 +118,34 @@ TEST_F(BenchRunTest, StartupTimesBothLoadsAndTheGrownSetsQueryFile) {
   EXPECT_NE(bench.out.find("from the query file"), std::string::npos) << bench.out;  // bench's own load wrote it
   EXPECT_NE(bench.out.find("| msm | cold | 300 |"), std::string::npos) << bench.out;
   EXPECT_NE(bench.out.find("| msm | cached | 300 |"), std::string::npos) << bench.out;
+
+  // The same rows in --json, beside the ranking rows.
+  const CliRun json = run("bench --db " + (dir_ / "index.db").string() +
+                          " --startup --behaviors 300 --methods msm --queries 1 --threads 1 --no-baseline --json");
+  ASSERT_EQ(json.status, 0) << json.err;
+  std::map<std::string, int> kinds;
+  std::set<std::string> loads, pages;
+  for (const auto& row : nlohmann::json::parse(json.out)) {
+    const std::string kind = row.at("row").get<std::string>();
+    ++kinds[kind];
+    if (kind == "load") {
+      loads.insert(row.at("from").get<std::string>());
+      EXPECT_GT(row.at("ms").get<double>(), 0.0);
+      EXPECT_GT(row.at("behaviors").get<int>(), 0);
+    } else if (kind == "open") {
+      pages.insert(row.at("pages").get<std::string>());
+      EXPECT_EQ(row.at("method").get<std::string>(), "msm");
+      EXPECT_EQ(row.at("behaviors").get<int>(), 300);
+      EXPECT_GT(row.at("file_mb").get<double>(), 0.0);
+      EXPECT_GT(row.at("first_query_ms").get<double>(), 0.0);
+      EXPECT_DOUBLE_EQ(row.at("open_plus_first_ms").get<double>(),
+                       row.at("open_ms").get<double>() + row.at("first_query_ms").get<double>());
+      EXPECT_TRUE(row.at("resident_mb").contains("warm"));
+    }
+  }
+  EXPECT_EQ(kinds["ranking"], 2);  // msm, with and without Jvh
+  EXPECT_EQ(loads, (std::set<std::string>{"rows", "query_file"}));
+  EXPECT_EQ(pages, (std::set<std::string>{"cold", "cached"}));
 }
 
 }  // namespace
