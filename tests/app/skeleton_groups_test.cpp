@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <iostream>
+#include <set>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -167,6 +169,51 @@ TEST_F(SkeletonGroupsTest, AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups) {
 
 // The groups' models made on several threads are exactly those made on one, in group
 // order, and a take no group can use fails the same way.
+// The index's skeleton rows: each counts the behaviours whose clips use it, and with no
+// query skeleton set the query skeleton is that of the subject with the most clips.
+TEST_F(SkeletonGroupsTest, SkeletonRowsCountTheirBehavioursAndTheLargestSubjectGivesTheQuerySkeleton) {
+  auto index = Index::open(dir_ / "both.db", false);
+  ASSERT_TRUE(index);
+  auto behaviors = index->behaviors();
+  ASSERT_TRUE(behaviors);
+  auto skeletons = index->skeletons();
+  ASSERT_TRUE(skeletons);
+  ASSERT_GE(skeletons->size(), 3u);  // subjects 2 and 13's ASF, the cgspeed BVH
+  std::map<std::int64_t, int> counted;
+  std::map<std::string, std::set<std::string>> clips_of_subject;
+  for (const auto& b : *behaviors) ++counted[b.skeleton_id];
+  int total = 0;
+  for (std::size_t i = 0; i < skeletons->size(); ++i) {
+    const auto& s = (*skeletons)[i];
+    if (i > 0) EXPECT_LT((*skeletons)[i - 1].id, s.id);
+    EXPECT_EQ(s.behaviors, counted[s.id]) << s.name;
+    EXPECT_FALSE(s.definition.empty());
+    total += s.behaviors;
+  }
+  EXPECT_EQ(total, static_cast<int>(behaviors->size()));
+  // The subject is the trial name's prefix ("13" of 13_11.amc and 13_11.bvh alike).
+  auto json = index->query_skeleton_json();
+  ASSERT_TRUE(json);
+  ASSERT_TRUE(json->has_value());
+  std::map<std::string, int> clips;
+  std::map<std::string, std::set<std::int64_t>> skeletons_of;
+  std::set<std::string> seen;
+  for (const auto& b : *behaviors) {
+    if (!seen.insert(b.clip).second) continue;
+    const std::string stem = std::filesystem::path(b.clip).stem().string();
+    const std::string subject = stem.substr(0, stem.find('_'));
+    ++clips[subject];
+    skeletons_of[subject].insert(b.skeleton_id);
+  }
+  const auto largest = std::max_element(clips.begin(), clips.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  EXPECT_EQ(largest->first, "13");
+  const auto chosen = std::find_if(skeletons->begin(), skeletons->end(), [&](const SkeletonEntry& s) { return s.definition == **json; });
+  ASSERT_NE(chosen, skeletons->end());
+  EXPECT_EQ(skeletons_of[largest->first].count(chosen->id), 1u) << chosen->name;
+  // The ASF skeleton, as the groups' first (AmcAndBvhSkeletonsFallIntoSeparateContiguousGroups).
+  EXPECT_NE(json->value().find("\"lhumerus\""), std::string::npos) << chosen->name;
+}
+
 TEST_F(SkeletonGroupsTest, GroupModelsOnSeveralThreadsAreThoseOfOne) {
   const LoadedIndex index = load("both.db");
   ASSERT_GE(index.groups.size(), 2u);
