@@ -267,10 +267,10 @@ class PyIndex {
   // query's features (a take's on the query skeleton).
   static Expected<nlohmann::json> take_answer(const LoadedIndex& loaded, const Take& take,
                                               const QuerySettings& settings) {
-    auto found = run_take_query(loaded, take, settings);
+    FeatureMatrix performance;
+    auto found = run_take_query(loaded, take, settings, &performance);
     if (!found) return found.take_error();
-    auto performance = take_features(loaded, take);
-    return explained_hits_json(loaded, performance ? &*performance : nullptr, *found, settings.threads);
+    return explained_hits_json(loaded, performance.rows() > 0 ? &performance : nullptr, *found, settings.threads);
   }
   static Expected<nlohmann::json> features_answer(const LoadedIndex& loaded, const FeatureMatrix& features,
                                                   const QuerySettings& settings) {

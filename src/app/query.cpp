@@ -285,15 +285,33 @@ Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, cons
 }
 
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const Take& take,
-                                               const QuerySettings& settings) {
+                                               const QuerySettings& settings, FeatureMatrix* query_features) {
   if (auto valid = settings.validate(); !valid) return valid.take_error();
   if (auto fits = check_query_duration(take); !fits) return fits.take_error();
   auto metric = make_metric(settings.method, settings.retrieval);
   if (!metric) return metric.take_error();
+  // The first model is the take on the query skeleton when that skeleton leads the
+  // first group, or when the take goes onto it alone (take_models).
+  const bool first_is_query = settings.one_skeleton || index.groups.size() <= 1 ||
+                              (index.query_skeleton && index.groups.front().query == index.query_skeleton);
+  bool kept = false;
   // The ranking's threads get ready while the take becomes features (group_rank.hpp).
-  const auto models = [&] { return take_models(index, take, settings.one_skeleton, settings.threads); };
-  return hits_of(index, rank_groups(*index.set, index.ranges, models, **metric,
-                                    rank_options(settings), settings.limbs));
+  const auto models = [&]() -> Expected<std::vector<RetrievalModel>> {
+    auto made = take_models(index, take, settings.one_skeleton, settings.threads);
+    if (made && query_features != nullptr && first_is_query && !made->empty()) {
+      *query_features = made->front().features;
+      kept = true;
+    }
+    return made;
+  };
+  auto hits = hits_of(index, rank_groups(*index.set, index.ranges, models, **metric,
+                                         rank_options(settings), settings.limbs));
+  if (hits && query_features != nullptr && !kept) {
+    // No query skeleton to put it on (its joints not found): left empty, the hits stand.
+    auto features = take_features(index, take);
+    *query_features = features ? std::move(*features) : FeatureMatrix();
+  }
+  return hits;
 }
 
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index,

@@ -96,8 +96,13 @@ Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, cons
                                                   bool one_skeleton, int threads = 1);
 
 // A puppet take against the index: take_models, then rank_groups with `settings`.
+// `query_features`, when not null, receives take_features(index, take) (for the hits'
+// match quality), from the ranking's own retargeting where that was onto the query
+// skeleton, so the take is not retargeted a second time; left with no rows when the
+// index has no query skeleton to put the take on.
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const Take& take,
-                                               const QuerySettings& settings);
+                                               const QuerySettings& settings,
+                                               FeatureMatrix* query_features = nullptr);
 Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index,
                                                const std::filesystem::path& take,
                                                const QuerySettings& settings);

@@ -136,10 +136,9 @@ Run add_query_command(CLI::App& app) {
         if (!read) return report(read.error());
         recorded = std::move(*read);
       }
-      hits = run_take_query(*loaded, *recorded, args->settings);  // from memory
-      if (hits) {
-        if (auto features = take_features(*loaded, *recorded)) performance = std::move(*features);
-      }
+      FeatureMatrix features;
+      hits = run_take_query(*loaded, *recorded, args->settings, &features);  // from memory
+      if (hits && features.rows() > 0) performance = std::move(features);
     } else {
       std::optional<std::pair<int, int>> range;
       if (!args->range.empty()) {

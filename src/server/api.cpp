@@ -55,6 +55,7 @@ json bones() {
 struct Answered {
   std::shared_ptr<WebServer::State::Loaded> ix;  // the index the query ran on
   Expected<std::vector<QueryHit>> hits;
+  FeatureMatrix performance;  // the take on the query skeleton (no rows: none)
 };
 std::optional<Answered> query_take(WebServer::State& s, const Take& take, const QuerySettings& settings,
                                    const ResultFilter& filter) {
@@ -65,21 +66,21 @@ std::optional<Answered> query_take(WebServer::State& s, const Take& take, const 
   if (s.queries.fetch_add(1) >= s.options.limits.max_queued_queries) return std::nullopt;
   auto ix = s.current();
   std::lock_guard lock(s.query_mutex);
+  FeatureMatrix performance;
   auto hits = filtered_query([&](int top) {
     QuerySettings asked = settings;
     asked.top = top;
-    return run_take_query(ix->loaded, take, asked);
+    return run_take_query(ix->loaded, take, asked, &performance);
   }, filter, settings.top);
-  return Answered{std::move(ix), std::move(hits)};
+  return Answered{std::move(ix), std::move(hits), std::move(performance)};
 }
 
 // The hits for the page, each explained against the take on the query skeleton unless
 // the body says "explain": false.
-json page_hits(const Answered& answered, const Take& take, const QuerySettings& settings, bool explain) {
+json page_hits(const Answered& answered, const QuerySettings& settings, bool explain) {
   if (!explain) return hits_json(*answered.hits);
-  auto performance = take_features(answered.ix->loaded, take);
-  return explained_hits_json(answered.ix->loaded, performance ? &*performance : nullptr, *answered.hits,
-                             settings.threads);
+  return explained_hits_json(answered.ix->loaded, answered.performance.rows() > 0 ? &answered.performance : nullptr,
+                             *answered.hits, settings.threads);
 }
 
 void send_busy(const WebServer::State& s, httplib::Response& res) {
@@ -295,7 +296,7 @@ void register_api(WebServer::State& state) {
     if (!queried->hits) return send_error(res, queried->hits.error());
     res.set_header("Server-Timing", fmt::format("query;dur={:.1f}",
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count()));
-    send_json(res, page_hits(*queried, *take, *settings, *explain));
+    send_json(res, page_hits(*queried, *settings, *explain));
   }));
 
   http.Post("/api/take/joints", with_body(s, [](WebServer::State& st, const json& body, httplib::Response& res) {
@@ -347,7 +348,7 @@ void register_api(WebServer::State& state) {
     auto queried = query_take(st, *take, *settings, *filter);
     if (!queried) return send_busy(st, res);
     if (!queried->hits) return send_error(res, queried->hits.error());
-    json results = page_hits(*queried, *take, *settings, *explain);
+    json results = page_hits(*queried, *settings, *explain);
     const double elapsed_ms =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
     send_json(res, {{"frames", take->samples()}, {"duration_s", take->times_s.back()},

@@ -185,7 +185,9 @@ TEST_F(SkeletonGroupsTest, SkeletonRowsCountTheirBehavioursAndTheLargestSubjectG
   int total = 0;
   for (std::size_t i = 0; i < skeletons->size(); ++i) {
     const auto& s = (*skeletons)[i];
-    if (i > 0) EXPECT_LT((*skeletons)[i - 1].id, s.id);
+    if (i > 0) {
+      EXPECT_LT((*skeletons)[i - 1].id, s.id);
+    }
     EXPECT_EQ(s.behaviors, counted[s.id]) << s.name;
     EXPECT_FALSE(s.definition.empty());
     total += s.behaviors;
@@ -246,6 +248,34 @@ TEST_F(SkeletonGroupsTest, GroupModelsOnSeveralThreadsAreThoseOfOne) {
   ASSERT_FALSE(short_many);
   EXPECT_EQ(short_many.error().describe(), short_one.error().describe());
   EXPECT_NE(short_many.error().describe().find("at least 0.25 s"), std::string::npos) << short_many.error().describe();
+}
+
+// run_take_query hands back the take's features on the query skeleton from its own
+// retargeting: the same as take_features, with the same hits, grouped or on one skeleton.
+TEST_F(SkeletonGroupsTest, ATakeQueryGivesItsQueryFeaturesWithoutRetargetingAgain) {
+  for (const char* db : {"both.db", "one.db"}) {
+    const LoadedIndex index = load(db);
+    auto take = test::take_of(index.behaviors.front());
+    ASSERT_TRUE(take) << take.error().describe();
+    const auto expected = take_features(index, *take);
+    ASSERT_TRUE(expected) << expected.error().describe();
+    for (const bool one_skeleton : {false, true}) {
+      SCOPED_TRACE(std::string(db) + (one_skeleton ? ", one skeleton" : ", groups"));
+      QuerySettings settings;
+      settings.one_skeleton = one_skeleton;
+      const auto plain = run_take_query(index, *take, settings);
+      ASSERT_TRUE(plain) << plain.error().describe();
+      FeatureMatrix features;
+      const auto hits = run_take_query(index, *take, settings, &features);
+      ASSERT_TRUE(hits) << hits.error().describe();
+      EXPECT_EQ(features, *expected);
+      ASSERT_EQ(hits->size(), plain->size());
+      for (std::size_t h = 0; h < hits->size(); ++h) {
+        EXPECT_EQ((*hits)[h].behavior.id, (*plain)[h].behavior.id);
+        EXPECT_EQ((*hits)[h].match.score, (*plain)[h].match.score);
+      }
+    }
+  }
 }
 
 TEST_F(SkeletonGroupsTest, ATakeMadeExactlyFromABvhBehaviourFindsItOnItsOwnSkeleton) {
