@@ -26,14 +26,16 @@ METHODS = "dtw,dspm-pca,msm,sm-pca"
 VARIANTS = {
     "defaults": ([], METHODS),
     "dtw band 0.15": (["--dtw-band", "0.15"], "dtw"),
-    "rank fusion": ([], "fuse-dtw-msm"),
+    "rank fusion": ([], "fuse-dtw-msm"),  # MSM at the default weight, 0.25
+    "rank fusion, weight 0.5": (["--fusion-weight", "0.5"], "fuse-dtw-msm"),
+    "rank fusion, weight 1": (["--fusion-weight", "1"], "fuse-dtw-msm"),
 }
-DEFAULT = ("defaults", "dtw", True, "auto")  # today's default of query and the page
+DEFAULT = ("rank fusion", "fuse-dtw-msm", True, "auto")  # today's default of query and the page
 
 
 def run(program, db, out, targets, puppeteer, level, seed, variant):
     options, methods = VARIANTS[variant]
-    name = f"{puppeteer}-{level}-s{seed}-{variant.replace(' ', '_').replace('/', 'd')}.json"
+    name = f"{puppeteer}-{level}-s{seed}-{variant.replace(' ', '_').replace('/', 'd').replace(',', '')}.json"
     path = out / name
     if not path.exists():
         command = [program, "eval", "--db", db, "--json", "--targets", str(targets), "--seed", str(seed),
@@ -133,7 +135,7 @@ def main():
     print("| configuration | " + " | ".join(f"{p} {l}" for p, l in RUNS) + " |")
     print("|---|" + "---:|" * len(RUNS))
     for c in all_candidates:
-        if c[0] not in ("defaults", "rank fusion"):
+        if c[0] != "defaults" and not c[0].startswith("rank fusion"):
             continue
         cells = []
         for run_key in RUNS:

@@ -25,11 +25,12 @@ constexpr double kMaxQuerySeconds = 120.0;
 // The most matches one query returns.
 constexpr int kMaxTop = 100000;
 
-// The defaults are the most accurate combination in `puppetsearch eval` with the
-// simulated puppeteer (docs/benchmarks.md): DTW with Jvh, limbs weighted by how much
-// each moved.
+// The defaults are the protocol's choice (docs/benchmarks.md: chosen on some seeds of
+// one simulated puppeteer, held out on other seeds of the other, both ways): DTW fused
+// by ranks with MSM at a quarter of DTW's weight (RetrievalSettings::
+// fusion_move_weight), each with Jvh, limbs weighted by how much each moved.
 struct QuerySettings {
-  std::string method = "dtw";  // a metric_names() name
+  std::string method = "fuse-dtw-msm";  // a metric_names() name
   bool jvh = true;             // combine with the joint velocity histogram (eq. 9-11)
   int top = 10;                // matches returned, 1..kMaxTop
   LimbChoice limbs = LimbChoice::automatic();

@@ -94,6 +94,10 @@ Run add_eval_command(CLI::App& app) {
   command->add_option("--dtw-band", args->settings.retrieval.dtw_band,
                       "DTW's Sakoe-Chiba band, a fraction of the longer sequence (1 = none)")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  command->add_option("--fusion-weight", args->settings.retrieval.fusion_move_weight,
+                      "the movement measure's (MSM's) weight against the pose measure's in fuse-dtw-msm and "
+                      "fuse-dspm-msm, in (0, 100]")
+      ->capture_default_str()->check(CLI::Range(1e-6, 100.0));
   command->add_flag("--one-skeleton", args->settings.one_skeleton,
                     "retarget each take onto the index's query skeleton only, instead of onto each "
                     "group of like-proportioned skeletons (query --one-skeleton)");

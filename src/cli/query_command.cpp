@@ -75,6 +75,10 @@ Run add_query_command(CLI::App& app) {
                       fmt::format("seed of DSPM's K-frame draws (default {:#x}, fixed so that the same "
                                   "query gives the same ranking)",
                                   s.retrieval.seed));
+  command->add_option("--fusion-weight", s.retrieval.fusion_move_weight,
+                      "fuse-dtw-msm, fuse-dspm-msm: the movement measure's (MSM's) weight against the pose "
+                      "measure's, in (0, 100]")
+      ->capture_default_str();
   command->add_option("-j,--threads", s.threads,
                       "threads for retargeting onto the skeleton groups and for ranking (default: this "
                       "machine's cores, at most 8; results do not depend on it)")->capture_default_str();

@@ -49,6 +49,7 @@ struct FusedParts {
   const Metric* pose = nullptr;
   const Metric* move = nullptr;
   int k = 10;
+  double move_weight = 1.0;  // of the movement measure's 1 / (k + rank)
   // The fused distance of a behaviour at these ranks (1-based).
   double distance(int pose_rank, int move_rank) const;
 };

@@ -1,9 +1,10 @@
 // fuse-dtw-msm and fuse-dspm-msm: a pose measure (DTW, DSPM) and a movement measure
 // (MSM) fused by their ranks, as the paper's discussion asks ("combine MSM and
 // methods that consider pose similarities"). Reciprocal rank fusion: behaviour b
-// scores s(b) = 1 / (k + r_pose(b)) + 1 / (k + r_move(b)), r the 1-based rank under
-// each measure over the whole set; the distance is 1 - s(b) (k + 1) / 2, in [0, 1),
-// 0 for a behaviour both rank first. Ranks, unlike distances, need no common unit,
+// scores s(b) = 1 / (k + r_pose(b)) + w / (k + r_move(b)), r the 1-based rank under
+// each measure over the whole set, w the movement measure's weight
+// (RetrievalSettings::fusion_move_weight); the distance is 1 - s(b) (k + 1) / (1 + w),
+// in [0, 1), 0 for a behaviour both rank first. Ranks, unlike distances, need no common unit,
 // and a behaviour that one measure misses (a reordered performance under DTW, a
 // single moved limb under MSM) can still come up through the other.
 //
@@ -56,7 +57,7 @@ class FusedMetric final : public Metric {
   FusedMetric(std::string_view name, std::unique_ptr<Metric> pose, std::unique_ptr<Metric> move,
               const RetrievalSettings& settings)
       : name_(name), pose_(std::move(pose)), move_(std::move(move)), k_(settings.fusion_k), alpha_(settings.msm_alpha) {
-    parts_ = {pose_.get(), move_.get(), k_};
+    parts_ = {pose_.get(), move_.get(), k_, settings.fusion_move_weight};
   }
   const FusedParts* fused() const override { return &parts_; }
   std::string_view name() const override { return name_; }
@@ -86,8 +87,8 @@ class FusedMetric final : public Metric {
 }  // namespace
 
 double FusedParts::distance(int pose_rank, int move_rank) const {
-  const double s = 1.0 / (k + pose_rank) + 1.0 / (k + move_rank);
-  return std::max(0.0, 1.0 - s * (k + 1.0) / 2.0);
+  const double s = 1.0 / (k + pose_rank) + move_weight / (k + move_rank);
+  return std::max(0.0, 1.0 - s * (k + 1.0) / (1.0 + move_weight));
 }
 
 std::unique_ptr<Metric> make_fused_metric(std::string_view name, const RetrievalSettings& settings) {

@@ -34,6 +34,9 @@ Status RetrievalSettings::validate() const {
   if (fusion_k < 1 || fusion_k > 10000) {
     return make_error(ErrorKind::usage, "fusion k must be in [1, 10000], got {}", fusion_k);
   }
+  if (!std::isfinite(fusion_move_weight) || fusion_move_weight <= 0 || fusion_move_weight > 100) {
+    return make_error(ErrorKind::usage, "fusion weight must be in (0, 100], got {}", fusion_move_weight);
+  }
   return gplvm.validate();
 }
 

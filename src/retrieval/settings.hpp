@@ -69,6 +69,11 @@ struct RetrievalSettings {
   // Rank fusion (rank_fusion.cpp): k of 1 / (k + rank); smaller lets the first few
   // ranks of either measure weigh more.
   int fusion_k = 10;
+  // The movement measure's (MSM's) weight against the pose measure's in the fusion:
+  // below 1, the pose measure orders what both find and the movement measure brings
+  // up what the pose measure misses (a reordered performance). 0.25: the evaluation
+  // protocol's choice among 1, 0.5 and 0.25 (docs/benchmarks.md).
+  double fusion_move_weight = 0.25;
 
   // Usage error naming the first bad field.
   Status validate() const;

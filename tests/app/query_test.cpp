@@ -137,6 +137,21 @@ TEST_F(QueryTest, CommandLineJsonContractAndErrors) {
   EXPECT_EQ(run("query --db " + db + " --example x.bvh --take y.take.csv").status, 2);
   EXPECT_EQ(run("query --db " + db + " --example " + test::cmu("asf-amc/02/02_01.amc").string() +
                 " --method nope").status, 2);
+  // The fusion's weight: a bad one is a usage error; another one can reorder the hits.
+  const std::string fused = "query --db " + db + " --example " + test::cmu("asf-amc/14/14_06.amc").string() +
+                            " --range 600:960 --method fuse-dtw-msm --top 20 --json";
+  const CliRun zero = run(fused + " --fusion-weight 0");
+  EXPECT_EQ(zero.status, 2);
+  EXPECT_NE(zero.err.find("fusion weight"), std::string::npos) << zero.err;
+  const CliRun even = run(fused + " --fusion-weight 1"), light = run(fused + " --fusion-weight 0.05");
+  ASSERT_EQ(even.status, 0) << even.err;
+  ASSERT_EQ(light.status, 0) << light.err;
+  const auto even_hits = nlohmann::json::parse(even.out), light_hits = nlohmann::json::parse(light.out);
+  ASSERT_EQ(even_hits.size(), light_hits.size());
+  EXPECT_EQ(even_hits[0]["id"], light_hits[0]["id"]);  // the example's own behaviour, first under both
+  bool reordered = false;
+  for (std::size_t h = 0; h < even_hits.size(); ++h) reordered |= even_hits[h]["id"] != light_hits[h]["id"];
+  EXPECT_TRUE(reordered);
   const CliRun gplvm = run("query --db " + db + " --example " + test::cmu("asf-amc/02/02_01.amc").string() +
                            " --method dspm-gplvm");
   EXPECT_EQ(gplvm.status, 5);  // an index imported without --gplvm

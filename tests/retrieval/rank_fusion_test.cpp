@@ -3,6 +3,8 @@
 // own full rankings.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <algorithm>
 
 #include "retrieval/group_rank.hpp"
@@ -63,6 +65,38 @@ TEST(RankFusion, WindowsFindThemselvesAndGroupsFuseTheFullRanks) {
       ASSERT_EQ(top->size(), 5u);
       EXPECT_EQ(top->front().index, b);
     }
+  }
+}
+
+// The movement measure's weight: 1 treats both measures alike; below 1 a behaviour the
+// pose measure ranks first and the movement measure far down beats the reverse, and
+// both first is still distance 0. A weight out of range is a usage error.
+TEST(RankFusion, TheMovementWeightTipsTiesTowardsThePoseMeasure) {
+  for (const double weight : {1.0, 0.25}) {
+    RetrievalSettings settings;
+    settings.fusion_move_weight = weight;
+    ASSERT_TRUE(settings.validate());
+    auto metric = make_metric("fuse-dtw-msm", settings);
+    ASSERT_TRUE(metric) << metric.error().describe();
+    const FusedParts* parts = (*metric)->fused();
+    ASSERT_NE(parts, nullptr);
+    EXPECT_EQ(parts->move_weight, weight);
+    EXPECT_EQ(parts->distance(1, 1), 0.0);
+    const double pose_first = parts->distance(1, 25), move_first = parts->distance(25, 1);
+    if (weight == 1.0) {
+      EXPECT_DOUBLE_EQ(pose_first, move_first);
+    } else {
+      EXPECT_LT(pose_first, move_first);
+    }
+    EXPECT_LT(parts->distance(1, 25), parts->distance(2, 25));  // each rank still counts
+    EXPECT_LT(parts->distance(2, 1), parts->distance(2, 25));
+  }
+  for (const double bad : {0.0, -1.0, 1000.0, std::nan("")}) {
+    RetrievalSettings settings;
+    settings.fusion_move_weight = bad;
+    const auto valid = settings.validate();
+    ASSERT_FALSE(valid);
+    EXPECT_NE(valid.error().message.find("fusion weight"), std::string::npos);
   }
 }
 

@@ -55,7 +55,7 @@ TEST_F(ServerTest, ThePageGetsTheCommandLinesDefaultsAndOnlyAnswerableMethods) {
   const json info = json::parse(res->body);
   const QuerySettings defaults;
   EXPECT_EQ(info["defaults"]["method"], defaults.method);
-  EXPECT_EQ(info["defaults"]["method"], "dtw");
+  EXPECT_EQ(info["defaults"]["method"], "fuse-dtw-msm");
   EXPECT_EQ(info["defaults"]["limbs"], "auto");
   EXPECT_EQ(info["defaults"]["jvh"], true);
   EXPECT_EQ(info["defaults"]["top"], defaults.top);

@@ -27,7 +27,7 @@ await main(async (failures) => {
   await shot('1-loaded');
   phase('loaded');
 
-  // The command line's defaults (DTW + Jvh, automatic limbs), and only the methods this
+  // The command line's defaults (DTW fused with MSM, Jvh, automatic limbs), and only the methods this
   // index can answer (it has no GP-LVM models).
   const controls = await page.evaluate(() => ({
     method: document.getElementById('method').value,
@@ -35,7 +35,7 @@ await main(async (failures) => {
     jvh: document.getElementById('jvh').checked,
     auto: document.getElementById('limbs-auto').checked,
   }));
-  assert.deepEqual(controls, { method: 'dtw', methods: ['dtw', 'sm-pca', 'msm', 'dspm-pca', 'fuse-dtw-msm', 'fuse-dspm-msm'], jvh: true, auto: true });
+  assert.deepEqual(controls, { method: 'fuse-dtw-msm', methods: ['dtw', 'sm-pca', 'msm', 'dspm-pca', 'fuse-dtw-msm', 'fuse-dspm-msm'], jvh: true, auto: true });
 
   // A slider moves the live figure: the left hand rises above the left shoulder.
   const handAboveShoulder = () => page.evaluate(() => { const j = window.ps.live(); return j[5 * 3 + 1] - j[1 * 3 + 1]; });
