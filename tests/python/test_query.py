@@ -37,7 +37,8 @@ def test_take_arrays_rank_as_the_take_file(db, index):
 def test_an_example_clip_and_range_rank_as_the_cli(db, index):
     clip = CMU / "bvh-daz" / "14" / "14_07.bvh"
     hits = index.query_example(str(clip), 100, 500, method="dtw", top=8)
-    assert hits == cli_json("query", "--db", db, "--example", clip, "--range", "100:500", "--top", "8")
+    assert hits == cli_json("query", "--db", db, "--example", clip, "--range", "100:500", "--top", "8",
+                            "--method", "dtw")
     assert hits[0]["stem"] == "14_07"
     whole = index.query_example(str(clip))
     assert whole == cli_json("query", "--db", db, "--example", clip)

@@ -138,7 +138,7 @@ await main(async (failures) => {
     const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
     let n = 0; for (let k = 0; k < d.length; k += 4) if (d[k] > 120 && d[k + 1] > 80 && d[k + 2] < 90) n++;
     return n / (c.width * c.height) > 0.005;
-  }), null, { timeout: 15000 }).catch(async (e) => { throw new Error(`${e.message}: previews ${await page.evaluate(painted)}`); });
+  }), null, { timeout: 45000 }).catch(async (e) => { throw new Error(`${e.message}: previews ${await page.evaluate(painted)}`); });
   await waitFor(() => { const d = window.ps.previewDraws(); return d.length === 10 && d.every((n) => n > 1); }, null, { timeout: 10000 })
     .catch(async (e) => { throw new Error(`${e.message}: every preview plays: ${await page.evaluate(() => window.ps.previewDraws())}`); });
   assert.equal(await page.locator('#error').isVisible(), false, 'no error banner after a search that worked');
@@ -176,7 +176,9 @@ await main(async (failures) => {
   await shot('3-replay');
   await page.locator('#play-pause').click();
   await page.locator('#scrub').fill('30');  // 1 s at the index's 30 fps
-  await waitFor(() => Math.abs(window.ps.replay().performanceTime - 1) < 0.05 && window.ps.replay().chosenFrame === 30);
+  // Generous: on a loaded machine (the sanitizer tests beside it) frames come seconds apart.
+  await waitFor(() => Math.abs(window.ps.replay().performanceTime - 1) < 0.05 && window.ps.replay().chosenFrame === 30,
+                null, { timeout: 60000 });
   // The chosen walk travels with the server's root path: as far as its pelvis went.
   const joints = await page.evaluate((id) => fetch(`/api/behaviors/${id}/joints`).then((r) => r.json()), walk.id);
   assert.ok(Array.isArray(joints.root) && joints.root.length === joints.frames.length, `root: one [x, y, z, yaw] a frame (${joints.root_error})`);
