@@ -39,8 +39,10 @@ for t in "${targets[@]}"; do mkdir -p "$corpus/$t" "$repo/fuzz/regressions/$t"; 
 
 # Real seeds, staged at run time (never committed). BVH: the three smallest files,
 # cut to their first 20 frames (Frames: rewritten) so they stay under -max_len.
+# `sed -n 1,Np`, not `head -N`: head's early exit can kill sort with SIGPIPE, which
+# pipefail turns into a failed run (seen once: exit 141).
 if [ -d "$data/cmu" ]; then
-  find "$data/cmu" -name '*.bvh' -printf '%s %p\n' | sort -n | head -3 | while read -r _ path; do
+  find "$data/cmu" -name '*.bvh' -printf '%s %p\n' | sort -n | sed -n 1,3p | while read -r _ path; do
     awk 'BEGIN { n = 20 } /^Frames:/ { print "Frames: " n; next }
          motion && ++k > n { exit } { print } /^Frame Time:/ { motion = 1 }' \
       "$path" >"$corpus/bvh/real_$(basename "$path")"
@@ -50,7 +52,7 @@ if [ -d "$data/cmu" ]; then
   fi
   # AMC: subject 02's two smallest trials, cut before the last frame that starts
   # within the first 2000 lines (whole frames only; the fuzz skeleton has CMU's bones).
-  find "$data/cmu/asf-amc/02" -name '*.amc' -printf '%s %p\n' 2>/dev/null | sort -n | head -2 |
+  find "$data/cmu/asf-amc/02" -name '*.amc' -printf '%s %p\n' 2>/dev/null | sort -n | sed -n 1,2p |
     while read -r _ path; do
       awk 'NR > 2000 { exit } /^[0-9]+[ \t\r]*$/ { if (NR > 1) { printf "%s", buf } buf = "" }
            { buf = buf $0 "\n" } END { }' "$path" >"$corpus/amc/real_$(basename "$path")"
