@@ -73,6 +73,14 @@ if(NOT TARGET assimp::assimp)
                       "Collada; run scripts/setup.sh or install libassimp-dev")
 endif()
 
+# The candidate stage's nearest-neighbour graph (src/retrieval/candidates.cpp):
+# header-only, Debian's libhnswlib-dev.
+find_path(HNSWLIB_INCLUDE_DIR hnswlib/hnswlib.h)
+if(NOT HNSWLIB_INCLUDE_DIR)
+  message(FATAL_ERROR "hnswlib (libhnswlib-dev) not found: the candidate stage for large indexes "
+                      "uses it; run scripts/setup.sh or install libhnswlib-dev")
+endif()
+
 add_subdirectory(src/core)
 add_subdirectory(src/math)
 add_subdirectory(src/skeleton)

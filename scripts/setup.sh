@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libcli11-dev libfmt-dev nlohmann-json3-dev libsqlite3-dev
   libassimp-dev assimp-utils
   libgtest-dev libgmock-dev libbenchmark-dev
-  liblbfgspp-dev
+  liblbfgspp-dev libhnswlib-dev
   clang libclang-rt-14-dev
   libcpp-httplib-dev nodejs chromium
   pybind11-dev python3-dev python3-numpy python3-pytest

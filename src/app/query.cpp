@@ -125,6 +125,12 @@ Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& se
     }
   }
 
+  if (loaded.set->size() >= options.candidates_from) {
+    auto stage = load_candidates(index.path(), *loaded.set, key);
+    if (!stage) return stage.take_error();
+    loaded.candidates = std::move(*stage);
+  }
+
   loaded.behaviors = std::move(*behaviors);
   if (first) {
     loaded.query_skeleton = loaded.groups.front().query;
@@ -211,6 +217,13 @@ Expected<FeatureMatrix> example_features(const LoadedIndex& index, const std::fi
   return extractor->run(*resampled);
 }
 
+CandidateStage candidate_stage(const LoadedIndex& index, const QuerySettings& settings) {
+  if (!index.candidates || settings.candidates == 0) return {};
+  if (settings.candidates > 0) return {index.candidates.get(), settings.candidates};
+  if (settings.method != "dtw" && settings.method != "fuse-dtw-msm") return {};
+  return {index.candidates.get(), default_candidate_count(index.set->size())};
+}
+
 namespace {
 
 RankOptions rank_options(const QuerySettings& settings) {
@@ -244,7 +257,7 @@ Expected<std::vector<QueryHit>> run_query(const LoadedIndex& index, const Featur
     return models;
   };
   return hits_of(index, rank_groups(*index.set, {}, one_model, **metric, rank_options(settings),
-                                    settings.limbs));
+                                    settings.limbs, candidate_stage(index, settings)));
 }
 
 Expected<std::vector<RetrievalModel>> take_models(const LoadedIndex& index, const Take& take,
@@ -305,7 +318,7 @@ Expected<std::vector<QueryHit>> run_take_query(const LoadedIndex& index, const T
     return made;
   };
   auto hits = hits_of(index, rank_groups(*index.set, index.ranges, models, **metric,
-                                         rank_options(settings), settings.limbs));
+                                         rank_options(settings), settings.limbs, candidate_stage(index, settings)));
   if (hits && query_features != nullptr && !kept) {
     // No query skeleton to put it on (its joints not found): left empty, the hits stand.
     auto features = take_features(index, take);

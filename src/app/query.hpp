@@ -20,6 +20,7 @@
 #include "index/index.hpp"
 #include "io/read_options.hpp"
 #include "puppet/take_file.hpp"
+#include "retrieval/candidates.hpp"
 #include "retrieval/group_rank.hpp"
 #include "retrieval/metric.hpp"
 #include "retrieval/model.hpp"
@@ -49,15 +50,28 @@ struct LoadedIndex {
   // Whether the set views the precomputed query file (app/query_file.hpp) rather than
   // being built from the index's rows.
   bool from_query_file = false;
+  // The candidate stage's index (retrieval/candidates.hpp) for sets of at least
+  // LoadOptions::candidates_from behaviours; null below.
+  std::shared_ptr<const CandidateIndex> candidates;
 
   // The query skeleton, or the error that explains why there is none.
   Expected<std::shared_ptr<const QuerySkeleton>> take_skeleton() const;
 };
 // use_query_file false: from the index's rows, neither reading nor writing the query
 // file (bench compares the two).
+// Sets this large get a candidate stage: below, DTW over every behaviour takes at
+// most some 150 ms on one thread (bench: 36 ms at 3,065).
+constexpr int kCandidateStageFrom = 12000;
+
 struct LoadOptions {
   bool use_query_file = true;
+  // Open (INDEX.candidates, written beside the index when it can be) or build the
+  // candidate index when the set has at least this many behaviours.
+  int candidates_from = kCandidateStageFrom;
 };
+
+// The candidate stage `settings` ask for on `index` (off without a candidate index).
+CandidateStage candidate_stage(const LoadedIndex& index, const QuerySettings& settings);
 Expected<LoadedIndex> load_index(const Index& index, const RetrievalSettings& settings,
                                  const LoadOptions& options = {});
 

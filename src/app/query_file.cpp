@@ -232,4 +232,42 @@ Expected<ModelSet> open_query_file(const std::filesystem::path& path, const Quer
   return set;
 }
 
+std::filesystem::path candidate_file_path(const std::filesystem::path& index) {
+  std::filesystem::path path = index;
+  path += ".candidates";
+  return path;
+}
+
+Expected<std::shared_ptr<const CandidateIndex>> load_candidates(const std::filesystem::path& index,
+                                                                const ModelSet& set,
+                                                                const std::optional<QueryFileKey>& key) {
+  const CandidateSettings settings;
+  // What the file must have been built from: the query file's key and the stage's settings.
+  std::string wanted;
+  if (key) {
+    wanted = fmt::format("{}/{:016x}/{}/{}/{}/{:016x}/frames {} dims {} degree {} ef {} sample {} seed {}", key->token,
+                         key->behaviors, key->feature_fps, key->subspace_dims, key->samples, key->seed,
+                         settings.frames, settings.dims, settings.graph_degree, settings.build_ef,
+                         settings.pca_sample, settings.seed);
+  }
+  const auto file = candidate_file_path(index);
+  if (key) {
+    auto opened = CandidateIndex::open(file, wanted, set.size());
+    if (opened) return opened;
+    if (opened.error().kind != ErrorKind::io) {
+      std::fprintf(stderr, "puppetsearch: not using %s; building it again\n", opened.error().describe().c_str());
+    }
+  }
+  std::fprintf(stderr, "puppetsearch: building the candidate index of %d behaviours\n", set.size());
+  auto built = CandidateIndex::build(set, settings);
+  if (!built) return built.take_error();
+  const auto folder = index.has_parent_path() ? index.parent_path() : std::filesystem::path(".");
+  if (key && ::access(folder.c_str(), W_OK) == 0) {
+    if (auto written = (*built)->write(file, wanted); !written) {
+      std::fprintf(stderr, "puppetsearch: %s\n", written.error().describe().c_str());
+    }
+  }
+  return built;
+}
+
 }  // namespace ps

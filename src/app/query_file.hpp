@@ -14,11 +14,13 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 
 #include "core/error.hpp"
 #include "index/index.hpp"
+#include "retrieval/candidates.hpp"
 #include "retrieval/model.hpp"
 #include "retrieval/settings.hpp"
 
@@ -52,5 +54,17 @@ Status write_query_file(const std::filesystem::path& path, const QueryFileKey& k
 // or why the file cannot be used: ErrorKind::io when it is absent or unreadable,
 // bad_input when it is cut short, damaged, stale or from another version.
 Expected<ModelSet> open_query_file(const std::filesystem::path& path, const QueryFileKey& key);
+
+// INDEX.candidates beside INDEX (and INDEX.candidates.graph): the candidate stage's
+// index (retrieval/candidates.hpp) of the set, for sets large enough to need one.
+std::filesystem::path candidate_file_path(const std::filesystem::path& index);
+
+// The candidate index for `set` (the index's, in the order load_index keeps): opened
+// from INDEX.candidates when it was built for `key` (the query file's; none: never
+// kept), else built, saying so on stderr, and written there when the index's folder
+// can be written. A stale or damaged file is said so and rebuilt.
+Expected<std::shared_ptr<const CandidateIndex>> load_candidates(const std::filesystem::path& index,
+                                                                const ModelSet& set,
+                                                                const std::optional<QueryFileKey>& key);
 
 }  // namespace ps

@@ -19,6 +19,9 @@ Status QuerySettings::validate() const {
   if (top < 1 || top > kMaxTop) {
     return make_error(ErrorKind::usage, "top must be between 1 and {}, got {}", kMaxTop, top);
   }
+  if (candidates < -1 || candidates > 100000000) {
+    return make_error(ErrorKind::usage, "candidates must be -1 (auto), 0 (off) or a count, got {}", candidates);
+  }
   if (threads < 1 || threads > 256) {
     return make_error(ErrorKind::usage, "threads must be between 1 and 256, got {}", threads);
   }

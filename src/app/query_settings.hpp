@@ -40,6 +40,12 @@ struct QuerySettings {
   // Puppet takes: retarget onto the query skeleton only and rank every behaviour against
   // that (as before skeleton groups), instead of onto each skeleton group's.
   bool one_skeleton = false;
+  // The candidate stage (retrieval/candidates.hpp), where the index has one (indexes
+  // of kCandidateStageFrom behaviours or more): -1 (auto) keeps
+  // default_candidate_count behaviours for DTW and fuse-dtw-msm and none for the
+  // other methods, whose bounds are cheap; 0 ranks every behaviour; N > 0 keeps N
+  // for any method.
+  int candidates = -1;
   RetrievalSettings retrieval;
 
   // Usage error naming the first bad field: an unknown method, top or threads out of

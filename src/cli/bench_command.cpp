@@ -3,6 +3,7 @@
 // the straightforward Eigen implementation timed in the same run.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -61,7 +62,7 @@ Run add_bench_command(CLI::App& app) {
                       "grow the index with perturbed copies of its behaviours to this many (0 = as it is)")
       ->capture_default_str()->check(CLI::Range(0, 10000000));
   command->add_option("--take", args->takes,
-                      "take files to query with (default: 5 performed by the simulated puppeteer)");
+                      "take files to query with (default: one per query, 5 to 20, performed by the simulated puppeteer)");
   command->add_option("--queries", args->settings.queries, "timed queries per row")
       ->capture_default_str()->check(CLI::Range(1, 100000));
   command->add_option("--threads", args->settings.threads, "thread counts to time, e.g. 1,2")
@@ -76,16 +77,27 @@ Run add_bench_command(CLI::App& app) {
   command->add_flag("--startup", args->settings.startup,
                     "also time start-up: loading the index from its rows and from its query file, and opening a "
                     "query file of the (grown) set with its first and later queries and resident memory");
+  command->add_option("--candidates", args->settings.candidate_counts,
+                      "also time each method ranking only this many candidates from the nearest-neighbour stage "
+                      "(comma-separated; 0 = the default count for the set's size), with the recall of the "
+                      "exhaustive top 10")
+      ->delimiter(',')->check(CLI::Range(0, 10000000));
+  command->add_option("--candidate-dims", args->settings.candidate.dims, "dimensions of the candidate embedding")
+      ->capture_default_str();
+  command->add_option("--candidate-frames", args->settings.candidate.frames,
+                      "frames of each behaviour in the candidate embedding")
+      ->capture_default_str();
   command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
   command->add_flag("--json", args->json,
                     "print a JSON array of rows: {row: \"ranking\", method, jvh, exact, threads, behaviors, busy_processes, median_ms, "
-                    "rank_median_ms, rank_speedup, baseline_median_ms}; with --startup also {row: \"load\", from, behaviors, ms, "
+                    "rank_median_ms, rank_speedup, baseline_median_ms, candidates, recall}; with --startup also {row: \"load\", from, behaviors, ms, "
                     "resident_mb} and {row: \"open\", method, pages, behaviors, file_mb, open_ms, first_query_ms, "
                     "open_plus_first_ms, warm_query_ms, resident_mb: {open, first, warm}}");
   add_input_options(*command, args->input);
 
   return [args] {
     args->settings.baseline = !args->no_baseline;
+    if (auto valid = args->settings.candidate.validate(); !valid) return report(valid.error());
     auto index = Index::open(args->db, false);
     if (!index) return report(index.error());
     auto loaded = load_index(*index, args->settings.retrieval);
@@ -119,7 +131,10 @@ Run add_bench_command(CLI::App& app) {
       std::error_code ec;
       std::filesystem::create_directories(scratch, ec);
       if (ec) return report(file_error(ErrorKind::io, scratch.string(), "{}", "cannot create a scratch folder: " + ec.message()));
-      auto made = make_takes(*loaded, scratch, 5, args->settings.seed, args->input.read_options());
+      // One take per query, from 5 to 20: recall over the candidate stage is measured on
+      // as many different takes as there are queries.
+      const int count = std::clamp(args->settings.queries, 5, 20);
+      auto made = make_takes(*loaded, scratch, count, args->settings.seed, args->input.read_options());
       if (!made) {
         std::filesystem::remove_all(scratch, ec);
         return report(made.error());

@@ -2,6 +2,8 @@
 
 #include "eval/busy_load.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -71,6 +73,33 @@ double arithmetic_ms(int threads) {
   volatile float sink = 0;  // keeps the work
   for (const float v : sums) sink = sink + v;
   return ms;
+}
+
+// Writes the candidate index to a scratch folder and opens it cold and cached.
+Status time_candidate_files(const CandidateIndex& stage, BenchReport& report) {
+  const auto file = std::filesystem::temp_directory_path() / fmt::format("bench-{}.candidates", ::getpid());
+  const auto graph = std::filesystem::path(file.string() + ".graph");
+  const std::string key = "bench";
+  auto start = Clock::now();
+  Status status = stage.write(file, key);
+  report.candidate_write_ms = ms_since(start);
+  for (const bool cold : {true, false}) {
+    if (!status) break;
+    if (cold) {
+      static_cast<void>(drop_cached_pages(file));
+      static_cast<void>(drop_cached_pages(graph));
+    }
+    start = Clock::now();
+    auto opened = CandidateIndex::open(file, key, stage.size());
+    (cold ? report.candidate_open_cold_ms : report.candidate_open_cached_ms) = ms_since(start);
+    if (!opened) status = opened.take_error();
+  }
+  std::error_code ec;
+  report.candidate_file_mb =
+      static_cast<double>(std::filesystem::file_size(file, ec) + std::filesystem::file_size(graph, ec)) / 1e6;
+  std::filesystem::remove(file, ec);
+  std::filesystem::remove(graph, ec);
+  return status;
 }
 
 }  // namespace
@@ -204,6 +233,16 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
 
   int done = 0;
   const int total = static_cast<int>(configs.size());
+  std::shared_ptr<const CandidateIndex> stage;
+  if (!settings.candidate_counts.empty()) {
+    const auto start = Clock::now();
+    auto built = CandidateIndex::build(*set, settings.candidate);
+    if (!built) return built.take_error();
+    report.candidate_build_ms = ms_since(start);
+    report.candidate_dims = (*built)->dims();
+    stage = std::move(*built);
+    if (auto files = time_candidate_files(*stage, report); !files) return files.take_error();
+  }
   std::vector<double> ceiling;  // paired ratios of the plain arithmetic loop
   for (const auto& config : configs) {
     RetrievalSettings retrieval = settings.retrieval;
@@ -233,17 +272,40 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     // Every thread count on the same query back to back, in an order that rotates, so
     // that the machine's slower moments fall on them alike; the speed-up is the median of
     // the paired ratios. A ceiling pair follows each query's (see arithmetic_ms).
-    auto time_rows = [&](int busy_processes) -> Status {
+    // With `candidates` > 0, each query ranks only what the candidate stage keeps (its
+    // search timed as part of the ranking), and its top 10 is checked against the
+    // exhaustive one's.
+    auto time_rows = [&](int busy_processes, int candidates) -> Status {
       const std::size_t counts = settings.threads.size();
       std::vector<std::vector<double>> times(counts), rank_times(counts);
+      std::vector<double> recalls;
       for (int q = 0; q < settings.queries; ++q) {
+        std::vector<int> exhaustive;
+        if (candidates > 0) {
+          auto features = take_features(index, takes[static_cast<std::size_t>(q) % takes.size()]);
+          if (!features) return features.take_error();
+          RankOptions options;
+          options.jvh = config.jvh;
+          auto top = rank(make_model(std::move(*features)), *set, **metric, options);
+          if (!top) return top.take_error();
+          for (const Match& m : *top) exhaustive.push_back(m.index);
+        }
         for (std::size_t i = 0; i < counts; ++i) {
           const std::size_t c = (i + static_cast<std::size_t>(q)) % counts;
           RankOptions options;
           options.jvh = config.jvh;
           options.threads = settings.threads[c];
           options.top_n = 10;
-          auto ranker = [&](const RetrievalModel& model) { return rank(model, *set, **metric, options); };
+          std::vector<Match> staged_top;
+          auto ranker = [&](const RetrievalModel& model) -> Expected<std::vector<Match>> {
+            if (candidates == 0) return rank(model, *set, **metric, options);
+            const std::vector<int> kept = stage->nearest(model, candidates);
+            RankOptions among = options;
+            among.candidates = kept;
+            auto top = rank(model, *set, **metric, among);
+            if (top) staged_top = *top;
+            return top;
+          };
           // The next take untimed first, so that the query finds the caches as a run of
           // queries on this thread count leaves them, not as the other count's did (nor
           // holding its own candidates: a warm-up on the same query gave two-thread DSPM
@@ -253,8 +315,13 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
           if (!ms) return ms.take_error();
           times[c].push_back(ms->total_ms);
           rank_times[c].push_back(ms->rank_ms);
+          if (candidates > 0 && i == 0) {
+            int found = 0;
+            for (const Match& m : staged_top) found += std::count(exhaustive.begin(), exhaustive.end(), m.index) > 0;
+            recalls.push_back(exhaustive.empty() ? 1.0 : static_cast<double>(found) / static_cast<double>(exhaustive.size()));
+          }
         }
-        if (most_threads > 1 && busy_processes == 0) {
+        if (most_threads > 1 && busy_processes == 0 && candidates == 0) {
           WorkerPool::shared().expect(most_threads);
           const double one = arithmetic_ms(1), many = arithmetic_ms(most_threads);
           ceiling.push_back(one / many);
@@ -267,18 +334,30 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
           for (std::size_t q = 0; q < rank_times[c].size(); ++q) ratios.push_back(rank_times[0][q] / rank_times[c][q]);
           speedup = median(ratios);
         }
-        report.rows.push_back({config.method, config.jvh, config.exact, settings.threads[c], set->size(),
-                               busy_processes, median(times[c]), median(rank_times[c]), baseline, speedup});
+        BenchRow row{config.method, config.jvh, config.exact, settings.threads[c], set->size(),
+                     busy_processes, median(times[c]), median(rank_times[c]), candidates ? std::nullopt : baseline,
+                     speedup, candidates, std::nullopt};
+        if (candidates > 0) {
+          double sum = 0;
+          for (const double r : recalls) sum += r;
+          row.recall = sum / static_cast<double>(recalls.size());
+        }
+        report.rows.push_back(row);
       }
       return ok();
     };
-    if (auto status = time_rows(0); !status) return status.take_error();
+    if (auto status = time_rows(0, 0); !status) return status.take_error();
+    for (const int count : settings.candidate_counts) {
+      if (config.exact) break;
+      const int kept = count > 0 ? count : default_candidate_count(set->size());
+      if (auto status = time_rows(0, kept); !status) return status.take_error();
+    }
     if (settings.loaded) {
       // Bounded in time whatever happens: the rows of one method take well under this.
       auto load = BusyLoad::start(120.0);
       if (!load) return load.take_error();
       if (load->processes() > 0) {
-        auto status = time_rows(load->processes());
+        auto status = time_rows(load->processes(), 0);
         load->stop();
         if (!status) return status.take_error();
       }
@@ -329,10 +408,20 @@ std::string bench_table(const BenchReport& report) {
         report.load_behaviors, *report.load_rows_ms, report.load_rows_rss_mb, *report.load_file_ms, report.load_file_rss_mb);
   }
   if (!report.open_rows.empty()) out += open_table(report.open_rows) + "\n";
+  if (report.candidate_build_ms) {
+    out += fmt::format(
+        "Candidate stage: the embedding ({} dimensions) and its nearest-neighbour graph built in {:.0f} ms; rows "
+        "marked 'of N' rank only the N candidates nearest the query, with the recall of the exhaustive top 10 "
+        "(mean over the queries). Its two files, {:.1f} MB: written in {:.0f} ms, opened in {:.1f} ms cold and "
+        "{:.1f} ms cached.\n\n",
+        report.candidate_dims, *report.candidate_build_ms, report.candidate_file_mb, report.candidate_write_ms,
+        report.candidate_open_cold_ms, report.candidate_open_cached_ms);
+  }
   out += "| method | threads | machine | median ms | of which ranking ms | ranking vs 1st thread count | reference ms | speed-up | paper |\n"
          "|---|---:|---|---:|---:|---:|---:|---:|---|\n";
   for (const auto& row : report.rows) {
-    const std::string name = row.method + (row.exact ? " exact" : "") + (row.jvh ? " + Jvh" : "");
+    std::string name = row.method + (row.exact ? " exact" : "") + (row.jvh ? " + Jvh" : "");
+    if (row.candidates > 0) name += fmt::format(" of {} (recall {:.3f})", row.candidates, row.recall.value_or(0));
     const std::string machine = row.busy_processes == 0 ? "as it was" : fmt::format("{} busy", row.busy_processes);
     out += fmt::format("| {} | {} | {} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", name, row.threads, machine, row.median_ms,
                        row.rank_median_ms, row.rank_speedup ? fmt::format("{:.2f}x", *row.rank_speedup) : "-",
@@ -357,7 +446,9 @@ std::string bench_json(const BenchReport& report) {
                     {"rank_median_ms", row.rank_median_ms},
                     {"rank_speedup", row.rank_speedup ? nlohmann::json(*row.rank_speedup) : nlohmann::json(nullptr)},
                     {"baseline_median_ms", row.baseline_median_ms ? nlohmann::json(*row.baseline_median_ms)
-                                                                  : nlohmann::json(nullptr)}});
+                                                                  : nlohmann::json(nullptr)},
+                    {"candidates", row.candidates},
+                    {"recall", row.recall ? nlohmann::json(*row.recall) : nlohmann::json(nullptr)}});
   }
   // With --startup: the index's own loads, then the query file's open rows.
   if (report.load_rows_ms && report.load_file_ms) {

@@ -15,6 +15,7 @@
 
 #include "app/query.hpp"
 #include "eval/bench_open.hpp"
+#include "retrieval/candidates.hpp"
 
 namespace ps {
 
@@ -31,6 +32,11 @@ struct BenchSettings {
   bool loaded = false;
   // Also time start-up from a query file of the (grown) set: eval/bench_open.hpp.
   bool startup = false;
+  // Also time each method with the candidate stage (retrieval/candidates.hpp) keeping
+  // this many candidates (0: default_candidate_count), on the machine as it is, with
+  // the recall of the exhaustive top 10.
+  std::vector<int> candidate_counts;
+  CandidateSettings candidate;
   RetrievalSettings retrieval;
 };
 
@@ -48,6 +54,10 @@ struct BenchRow {
   // over the queries, of the ratio of the two times of the same query, timed back to
   // back. None for the first thread count's rows.
   std::optional<double> rank_speedup;
+  int candidates = 0;  // kept by the candidate stage (0: every behaviour ranked)
+  // With the candidate stage: the mean, over the queries, of the fraction of the
+  // exhaustive ranking's top 10 that the staged ranking's top 10 holds.
+  std::optional<double> recall;
 };
 
 struct BenchReport {
@@ -66,6 +76,12 @@ struct BenchReport {
   int most_threads = 1;  // of the thread counts timed
   std::vector<BenchRow> rows;
   std::vector<OpenRow> open_rows;  // with BenchSettings::startup
+  // With candidate counts: building the candidate index of the (grown) set.
+  std::optional<double> candidate_build_ms;
+  int candidate_dims = 0;
+  // ... written to a scratch folder and opened again (CandidateIndex::write, open),
+  // cold (pages dropped) and cached, and the two files' size.
+  double candidate_write_ms = 0, candidate_open_cold_ms = 0, candidate_open_cached_ms = 0, candidate_file_mb = 0;
   // With it, bench_command's whole loads of the index (open, behaviours, groups, set),
   // ms: from the rows, and from the query file (each with its files' pages dropped
   // from the page cache first).

@@ -154,13 +154,17 @@ Expected<EvalReport> evaluate(const LoadedIndex& index, const EvalSettings& sett
       options.top_n = 10;
       const auto timed = std::chrono::steady_clock::now();
       const LimbChoice limbs = configs[c].auto_limbs ? LimbChoice::automatic() : LimbChoice::all();
-      auto top = rank_groups(*index.set, index.ranges, *models, *metrics[c], options, limbs);
+      QuerySettings as_query;
+      as_query.method = configs[c].method;
+      as_query.candidates = settings.candidates;
+      const CandidateStage stage = candidate_stage(index, as_query);
+      auto top = rank_groups(*index.set, index.ranges, *models, *metrics[c], options, limbs, stage);
       times[c].push_back(ms_since(timed));
       if (!top) return top.take_error();
       options.top_n = 0;
-      auto all = rank_groups(*index.set, index.ranges, *models, *metrics[c], options, limbs);
+      auto all = rank_groups(*index.set, index.ranges, *models, *metrics[c], options, limbs, stage);
       if (!all) return all.take_error();
-      int position = static_cast<int>(all->size());
+      int position = index.set->size();  // last, also when the candidate stage left it out
       for (std::size_t r = 0; r < all->size(); ++r) {
         if (std::find(target_hits.begin(), target_hits.end(), (*all)[r].index) != target_hits.end()) {
           position = static_cast<int>(r) + 1;

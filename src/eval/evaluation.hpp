@@ -43,6 +43,8 @@ struct EvalSettings {
   // Retarget each take onto the query skeleton only, not onto each skeleton group's
   // (QuerySettings::one_skeleton).
   bool one_skeleton = false;
+  // The candidate stage as QuerySettings::candidates sets it (-1 auto, 0 off, N).
+  int candidates = -1;
 };
 
 struct TargetOutcome {

@@ -49,6 +49,7 @@ Expected<std::vector<Match>> rank_fused(const ModelSet& set, std::span<const Gro
   part.top_n = depth;
   std::vector<int> pose_rank(static_cast<std::size_t>(set.size()), depth + 1), move_rank = pose_rank;
   for (auto [metric, ranks] : {std::pair{parts.pose, &pose_rank}, std::pair{parts.move, &move_rank}}) {
+    part.candidates = metric == parts.pose ? options.candidates : std::span<const int>{};  // see rank_fusion.cpp
     auto top = rank_each_group(set, groups, models, *metric, part, limbs);
     if (!top) return top.take_error();
     for (std::size_t r = 0; r < top->size(); ++r) (*ranks)[static_cast<std::size_t>((*top)[r].index)] = static_cast<int>(r) + 1;
@@ -75,18 +76,29 @@ Expected<std::vector<Match>> rank_fused(const ModelSet& set, std::span<const Gro
 Expected<std::vector<Match>> rank_groups(const ModelSet& set, std::span<const GroupRange> groups,
                                          std::span<const RetrievalModel> models,
                                          const Metric& metric, const RankOptions& options,
-                                         const LimbChoice& limbs) {
-  if (const FusedParts* parts = metric.fused()) return rank_fused(set, groups, models, *parts, options, limbs);
-  return rank_each_group(set, groups, models, metric, options, limbs);
+                                         const LimbChoice& limbs, const CandidateStage& stage) {
+  std::vector<int> candidates;
+  RankOptions staged = options;
+  if (stage.on()) {
+    if (stage.index->size() != set.size()) {
+      return make_error(ErrorKind::internal, "a candidate index of {} behaviours for a set of {}", stage.index->size(),
+                        set.size());
+    }
+    candidates = stage.index->nearest(models, stage.count);
+    staged.candidates = candidates;
+  }
+  if (const FusedParts* parts = metric.fused()) return rank_fused(set, groups, models, *parts, staged, limbs);
+  return rank_each_group(set, groups, models, metric, staged, limbs);
 }
 
 Expected<std::vector<Match>> rank_groups(const ModelSet& set, std::span<const GroupRange> groups,
                                          const QueryModelMaker& make_models, const Metric& metric,
-                                         const RankOptions& options, const LimbChoice& limbs) {
+                                         const RankOptions& options, const LimbChoice& limbs,
+                                         const CandidateStage& stage) {
   WorkerPool::shared().expect(options.threads);
   auto models = make_models();
   if (!models) return models.take_error();
-  return rank_groups(set, groups, *models, metric, options, limbs);
+  return rank_groups(set, groups, *models, metric, options, limbs, stage);
 }
 
 }  // namespace ps

@@ -72,6 +72,17 @@ class Metric {
   // the set must outlive the result.
   virtual std::unique_ptr<PreparedQuery> prepare(const RetrievalModel& query, const ModelSet& set,
                                                  const Eigen::VectorXf* weights) const = 0;
+  // The same when rank() ranks only `candidates` (ascending; RankOptions::candidates;
+  // empty: every behaviour) on `threads` threads: only their bounds and distances will
+  // be asked for. A metric that ranks the set itself while preparing (rank fusion)
+  // ranks its pose measure among them and its movement measure over every behaviour.
+  virtual std::unique_ptr<PreparedQuery> prepare_among(const RetrievalModel& query, const ModelSet& set,
+                                                       const Eigen::VectorXf* weights,
+                                                       std::span<const int> candidates, int threads) const {
+    static_cast<void>(candidates);
+    static_cast<void>(threads);
+    return prepare(query, set, weights);
+  }
 };
 
 // A metric by its stable name (settings.hpp); usage error for an unknown name.

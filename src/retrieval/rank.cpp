@@ -88,10 +88,12 @@ bool better(const Match& a, const Match& b) { return ranks_before(a, b); }
 // gives a threshold, then only the rest that can still pass it.
 class Ranking {
  public:
+  // `members`: the behaviours of [begin, end) to rank, ascending; empty: all of them.
   Ranking(const PreparedQuery& prepared, const ModelSet& set, const RankOptions& options, double alpha,
-          const JvhQuery* jvh, int begin, int end, std::size_t top)
+          const JvhQuery* jvh, int begin, int end, std::span<const int> members, std::size_t top)
       : prepared_(prepared), set_(set), options_(options), alpha_(alpha), jvh_(jvh), begin_(begin), end_(end),
-        top_(top), threads_(std::min(options.threads, std::max(1, (end - begin) / kMinPerThread))),
+        members_(members), count_(members.empty() ? end - begin : static_cast<int>(members.size())),
+        top_(top), threads_(std::min(options.threads, std::max(1, count_ / kMinPerThread))),
         bounds_(static_cast<std::size_t>(set.size())), upper_(static_cast<std::size_t>(set.size())),
         sims_(jvh ? static_cast<std::size_t>(set.size()) : 0), tau_(options.min_score) {
     first_.reserve(2 * top);
@@ -121,6 +123,8 @@ class Ranking {
   }
   void keep_most_promising(std::vector<int>& kept, int b) const;
   void finish_part(int from, int to, std::vector<int>& kept);
+  void finish_member(int b, std::vector<int>& kept);
+  void bound_members();
   void insert(const Match& match);
   bool evaluate(std::span<const int> list);
 
@@ -130,6 +134,8 @@ class Ranking {
   const double alpha_;
   const JvhQuery* jvh_;  // null without Jvh
   const int begin_, end_;
+  const std::span<const int> members_;
+  const int count_;  // how many are ranked
   const std::size_t top_;
   const int threads_;
   std::vector<double> bounds_;
@@ -165,7 +171,49 @@ void Ranking::finish_part(int from, int to, std::vector<int>& kept) {
   }
 }
 
+void Ranking::finish_member(int b, std::vector<int>& kept) {
+  if (jvh_) jvh_similarities_part(*jvh_, set_, b, b + 1, sims_);
+  upper_[static_cast<std::size_t>(b)] = score_of(b, bounds_[static_cast<std::size_t>(b)]);
+  keep_most_promising(kept, b);
+}
+
+// The bounds of the members alone: each run of members within one lane block is one
+// part (the block's bounds come together), the runs shared between the threads.
+void Ranking::bound_members() {
+  if (!prepared_.lower_bounds_part(bounds_, begin_, begin_)) {  // the metric bounds all or none
+    prepared_.lower_bounds(bounds_);
+    for (const int b : members_) finish_member(b, first_);
+    return;
+  }
+  constexpr int kLanes = ModelSet::kLanes;
+  std::vector<std::size_t> run_starts;  // into members_
+  for (std::size_t i = 0; i < members_.size(); ++i) {
+    if (i == 0 || members_[i] / kLanes != members_[i - 1] / kLanes) run_starts.push_back(i);
+  }
+  run_starts.push_back(members_.size());
+  const std::size_t runs = run_starts.size() - 1;
+  constexpr std::size_t kRunsPerPart = 16;
+  std::atomic<std::size_t> next{0};
+  run_on_threads(threads_, [&] {
+    std::vector<int> kept;
+    kept.reserve(top_ + 1);
+    for (std::size_t part = next.fetch_add(kRunsPerPart); part < runs; part = next.fetch_add(kRunsPerPart)) {
+      for (std::size_t r = part; r < std::min(runs, part + kRunsPerPart); ++r) {
+        const int from = members_[run_starts[r]], to = members_[run_starts[r + 1] - 1] + 1;
+        prepared_.lower_bounds_part(bounds_, from, to);
+        for (std::size_t i = run_starts[r]; i < run_starts[r + 1]; ++i) finish_member(members_[i], kept);
+      }
+    }
+    const std::lock_guard<SpinLock> guard(first_lock_);
+    for (const int b : kept) keep_most_promising(first_, b);
+  });
+}
+
 void Ranking::bound() {
+  if (!members_.empty()) {
+    bound_members();
+    return;
+  }
   // The bounds are most of a query's work: split them in parts between the threads
   // when the metric can (each part a run of behaviours, so each product stays batched;
   // whole lane blocks, so none is computed twice), each thread the same parts from one
@@ -243,15 +291,20 @@ std::vector<Match> Ranking::evaluate_all() {
   const bool done_within_first = evaluate(first_);
   const int last_first = first_.back();
   // The rest are less promising than the last of the first: none can enter unless it can.
-  if (done_within_first || first_.size() >= static_cast<std::size_t>(end_ - begin_) ||
+  if (done_within_first || first_.size() >= static_cast<std::size_t>(count_) ||
       upper(last_first) < tau_.load()) {
     return std::move(best_);
   }
   // Those that still could, most promising first.
   const double threshold = tau_.load();
   std::vector<int> rest;
-  for (int b = begin_; b < end_; ++b) {
+  auto consider = [&](int b) {
     if (upper(b) >= threshold && more_promising(last_first, b)) rest.push_back(b);
+  };
+  if (members_.empty()) {
+    for (int b = begin_; b < end_; ++b) consider(b);
+  } else {
+    for (const int b : members_) consider(b);
   }
   // In growing chunks, each picked and sorted only when reached: DSPM's looser bounds
   // can leave thousands, of which a few dozen are evaluated.
@@ -294,16 +347,37 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
     return make_error(ErrorKind::usage, "behaviour range [{}, {}) is not within the set's {}", begin, end,
                       set.size());
   }
-  const int n = end - begin;  // how many are ranked
+  // The candidates within [begin, end), when a candidate stage picked them.
+  std::span<const int> members;
+  if (!options.candidates.empty()) {
+    for (std::size_t i = 0; i < options.candidates.size(); ++i) {
+      const int c = options.candidates[i];
+      if (c < 0 || c >= set.size() || (i > 0 && c <= options.candidates[i - 1])) {
+        return make_error(ErrorKind::usage, "candidate {} (at {}) is out of order or not within the set's {}", c, i,
+                          set.size());
+      }
+    }
+    const auto first = std::lower_bound(options.candidates.begin(), options.candidates.end(), begin);
+    const auto last = std::lower_bound(first, options.candidates.end(), end);
+    members = std::span<const int>(first, last);
+    if (members.empty() && metric.fused() == nullptr) return std::vector<Match>{};
+  }
+  // A fused metric ranks its parts while preparing (its pose measure among the
+  // candidates), then every behaviour by the fused ranks: what its movement measure
+  // finds outside the candidates stays.
+  const std::span<const int> ranked = metric.fused() != nullptr ? std::span<const int>{} : members;
+  const int n = ranked.empty() ? end - begin : static_cast<int>(ranked.size());  // how many are ranked
   const std::size_t top = options.top_n <= 0 ? static_cast<std::size_t>(n)
                                              : std::min<std::size_t>(static_cast<std::size_t>(options.top_n),
                                                                      static_cast<std::size_t>(n));
   if (n == 0 || top == 0) return std::vector<Match>{};
 
   if (auto usable = metric.check(set); !usable) return usable.take_error();
-  const auto prepared = metric.prepare(query, set, weights);
+  const auto prepared = metric.fused() != nullptr || !members.empty()
+                            ? metric.prepare_among(query, set, weights, members, options.threads)
+                            : metric.prepare(query, set, weights);
   const JvhQuery jvh = options.jvh ? prepare_jvh(query.velocity_histogram, weights) : JvhQuery{};
-  Ranking ranking(*prepared, set, options, metric.alpha(), options.jvh ? &jvh : nullptr, begin, end, top);
+  Ranking ranking(*prepared, set, options, metric.alpha(), options.jvh ? &jvh : nullptr, begin, end, ranked, top);
   ranking.bound();
   return ranking.evaluate_all();
 }

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <limits>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -40,6 +41,11 @@ struct RankOptions {
   // Behaviours scoring below this are left out (and pruned early): the score another
   // ranking's N-th best already reached, when rankings of parts are merged.
   double min_score = -std::numeric_limits<double>::infinity();
+  // Non-empty: rank only these behaviours (ascending, distinct, within the set; those
+  // outside [begin, end) are ignored), as a candidate stage picked them
+  // (candidates.hpp). Rank fusion ranks its pose measure among them and its movement
+  // measure over every behaviour (rank_fusion.cpp). The span must outlive the call.
+  std::span<const int> candidates;
 };
 
 struct Match {

@@ -9,12 +9,14 @@
 // single moved limb under MSM) can still come up through the other.
 //
 // Each measure ranks its best 3k behaviours (with its own bounds); the others share
-// the next rank. rank_groups does it over every skeleton group's query model at once
+// the next rank. With a candidate stage (RankOptions::candidates), the pose measure
+// ranks only the candidates and the movement measure still every behaviour. rank_groups does it over every skeleton group's query model at once
 // (group_rank.cpp), so that the ranks are the whole set's; prepare() does it for one
 // model (rank() on one query), the bounds then being the fused distances themselves.
 // With Jvh, each measure's ranking is its own with Jvh (eq. 9-11), and the fused
 // distance is not combined with Jvh a second time. 
 #include <algorithm>
+#include <span>
 #include <vector>
 
 #include "retrieval/metric.hpp"
@@ -27,9 +29,11 @@ namespace {
 // bounds prune as for any query); every other behaviour shares rank depth + 1, which
 // weighs at most 1 / (k + depth + 1) in the fused score.
 std::vector<int> ranks_of(const Metric& metric, const RetrievalModel& query, const ModelSet& set,
-                          const Eigen::VectorXf* weights, int depth) {
+                          const Eigen::VectorXf* weights, int depth, std::span<const int> candidates, int threads) {
   RankOptions options;
   options.top_n = depth;
+  options.candidates = candidates;
+  options.threads = threads;
   if (weights != nullptr) options.weights = *weights;
   std::vector<int> rank(static_cast<std::size_t>(set.size()), depth + 1);
   auto top = ps::rank(query, set, metric, options);
@@ -68,9 +72,16 @@ class FusedMetric final : public Metric {
   }
   std::unique_ptr<PreparedQuery> prepare(const RetrievalModel& query, const ModelSet& set,
                                          const Eigen::VectorXf* weights) const override {
+    return prepare_among(query, set, weights, {}, 1);
+  }
+  // The candidates (when a candidate stage picked them) are the pose measure's: the
+  // movement measure's bounds are cheap, and it ranks every behaviour.
+  std::unique_ptr<PreparedQuery> prepare_among(const RetrievalModel& query, const ModelSet& set,
+                                               const Eigen::VectorXf* weights, std::span<const int> candidates,
+                                               int threads) const override {
     const int depth = 3 * k_;
-    const auto pose_rank = ranks_of(*pose_, query, set, weights, depth);
-    const auto move_rank = ranks_of(*move_, query, set, weights, depth);
+    const auto pose_rank = ranks_of(*pose_, query, set, weights, depth, candidates, threads);
+    const auto move_rank = ranks_of(*move_, query, set, weights, depth, {}, threads);
     std::vector<double> distance(static_cast<std::size_t>(set.size()));
     for (std::size_t b = 0; b < distance.size(); ++b) distance[b] = parts_.distance(pose_rank[b], move_rank[b]);
     return std::make_unique<FusedQuery>(std::move(distance));

@@ -110,6 +110,41 @@ TEST_F(BenchRunTest, MethodsOptionTimesOnlyTheNamedMetrics) {
   EXPECT_NE(unknown.err.find("nearest"), std::string::npos) << unknown.err;
 }
 
+// --candidates: rows ranked through the candidate stage carry their count and the
+// recall of the exhaustive top 10; keeping every behaviour recalls all of it.
+TEST_F(BenchRunTest, CandidateRowsCarryTheirCountAndRecall) {
+  const std::string db = (dir_ / "index.db").string();
+  const CliRun bench =
+      run("bench --db " + db + " --methods dtw,fuse-dtw-msm --queries 2 --threads 1 --no-baseline --candidates 100000,6 --json");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  std::map<std::tuple<std::string, bool, int>, double> recall;
+  for (const auto& row : nlohmann::json::parse(bench.out)) {
+    ASSERT_EQ(row["row"], "ranking");
+    const int candidates = row["candidates"].get<int>();
+    if (candidates == 0) {
+      EXPECT_TRUE(row["recall"].is_null());
+      continue;
+    }
+    ASSERT_TRUE(row["recall"].is_number()) << row.dump();
+    recall[{row["method"].get<std::string>(), row["jvh"].get<bool>(), candidates}] = row["recall"].get<double>();
+  }
+  ASSERT_EQ(recall.size(), 8u);  // two methods, with and without Jvh, two counts
+  for (const auto& [key, value] : recall) {
+    if (std::get<2>(key) == 100000) {
+      EXPECT_DOUBLE_EQ(value, 1.0) << std::get<0>(key);
+    } else {
+      EXPECT_GE(value, 0.0);
+      EXPECT_LE(value, 1.0);
+      // 6 candidates hold at most 6 of DTW's top 10 (the fusion's MSM ranks every behaviour).
+      if (std::get<0>(key) == "dtw") EXPECT_LE(value, 0.6);
+    }
+  }
+  const CliRun table = run("bench --db " + db + " --methods dtw --queries 1 --threads 1 --no-baseline --candidates 6");
+  ASSERT_EQ(table.status, 0) << table.err;
+  EXPECT_NE(table.out.find("dtw of 6 (recall"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("Candidate stage"), std::string::npos);
+}
+
 TEST_F(BenchRunTest, StartupTimesBothLoadsAndTheGrownSetsQueryFile) {
   const CliRun bench = run("bench --db " + (dir_ / "index.db").string() +
                            " --startup --behaviors 300 --methods msm --queries 1 --threads 1 --no-baseline");
