@@ -90,7 +90,7 @@ Run add_bench_command(CLI::App& app) {
   command->add_option("--seed", args->settings.seed, "seed of the copies and the takes")->capture_default_str();
   command->add_flag("--json", args->json,
                     "print a JSON array of rows: {row: \"ranking\", method, jvh, exact, threads, behaviors, busy_processes, median_ms, "
-                    "rank_median_ms, rank_speedup, baseline_median_ms, candidates, recall}; with --startup also {row: \"load\", from, behaviors, ms, "
+                    "rank_median_ms, rank_speedup, baseline_median_ms, candidates, recall, graph_recall}; with --startup also {row: \"load\", from, behaviors, ms, "
                     "resident_mb} and {row: \"open\", method, pages, behaviors, file_mb, open_ms, first_query_ms, "
                     "open_plus_first_ms, warm_query_ms, resident_mb: {open, first, warm}}");
   add_input_options(*command, args->input);

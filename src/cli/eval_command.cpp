@@ -97,7 +97,7 @@ Run add_eval_command(CLI::App& app) {
   command->add_option("--candidates", args->settings.candidates,
                       fmt::format("the candidate stage: rank DTW only among the N behaviours nearest the query's pose "
                                   "sequence (-1: automatic, on for DTW and fuse-dtw-msm in indexes of {} behaviours or "
-                                  "more, keeping 2% and at least 2048; 0: off; N: any index and method)",
+                                  "more, keeping 4% and at least 2048; 0: off; N: any index and method)",
                                   kCandidateStageFrom))
       ->capture_default_str()->check(CLI::Range(-1, 100000000));
   command->add_option("--fusion-weight", args->settings.retrieval.fusion_move_weight,

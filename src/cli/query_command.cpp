@@ -78,7 +78,7 @@ Run add_query_command(CLI::App& app) {
   command->add_option("--candidates", s.candidates,
                       fmt::format("the candidate stage: rank DTW only among the N behaviours nearest the query's pose "
                                   "sequence (-1: automatic, on for DTW and fuse-dtw-msm in indexes of {} behaviours or "
-                                  "more, keeping 2% and at least 2048; 0: off; N: any index and method)",
+                                  "more, keeping 4% and at least 2048; 0: off; N: any index and method)",
                                   kCandidateStageFrom))
       ->capture_default_str()->check(CLI::Range(-1, 100000000));
   command->add_option("--fusion-weight", s.retrieval.fusion_move_weight,

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <iterator>
 
 #include <fmt/format.h>
 #include <Eigen/Core>
@@ -278,7 +279,7 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     auto time_rows = [&](int busy_processes, int candidates) -> Status {
       const std::size_t counts = settings.threads.size();
       std::vector<std::vector<double>> times(counts), rank_times(counts);
-      std::vector<double> recalls;
+      std::vector<double> recalls, graph_recalls;
       for (int q = 0; q < settings.queries; ++q) {
         std::vector<int> exhaustive;
         if (candidates > 0) {
@@ -289,6 +290,14 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
           auto top = rank(make_model(std::move(*features)), *set, **metric, options);
           if (!top) return top.take_error();
           for (const Match& m : *top) exhaustive.push_back(m.index);
+          auto again = take_features(index, takes[static_cast<std::size_t>(q) % takes.size()]);
+          if (!again) return again.take_error();
+          const RetrievalModel model = make_model(std::move(*again));
+          const std::vector<int> found = stage->nearest(model, candidates);
+          const std::vector<int> truth = stage->nearest_exhaustive(*set, model, candidates);
+          std::vector<int> both;
+          std::set_intersection(found.begin(), found.end(), truth.begin(), truth.end(), std::back_inserter(both));
+          graph_recalls.push_back(truth.empty() ? 1.0 : static_cast<double>(both.size()) / static_cast<double>(truth.size()));
         }
         for (std::size_t i = 0; i < counts; ++i) {
           const std::size_t c = (i + static_cast<std::size_t>(q)) % counts;
@@ -336,11 +345,14 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
         }
         BenchRow row{config.method, config.jvh, config.exact, settings.threads[c], set->size(),
                      busy_processes, median(times[c]), median(rank_times[c]), candidates ? std::nullopt : baseline,
-                     speedup, candidates, std::nullopt};
+                     speedup, candidates, std::nullopt, std::nullopt};
         if (candidates > 0) {
           double sum = 0;
           for (const double r : recalls) sum += r;
           row.recall = sum / static_cast<double>(recalls.size());
+          double graph_sum = 0;
+          for (const double r : graph_recalls) graph_sum += r;
+          row.graph_recall = graph_sum / static_cast<double>(graph_recalls.size());
         }
         report.rows.push_back(row);
       }
@@ -412,7 +424,7 @@ std::string bench_table(const BenchReport& report) {
     out += fmt::format(
         "Candidate stage: the embedding ({} dimensions) and its nearest-neighbour graph built in {:.0f} ms; rows "
         "marked 'of N' rank only the N candidates nearest the query, with the recall of the exhaustive top 10 "
-        "(mean over the queries). Its two files, {:.1f} MB: written in {:.0f} ms, opened in {:.1f} ms cold and "
+        "and the graph's own recall of the N nearest in the embedding (means over the queries). Its two files, {:.1f} MB: written in {:.0f} ms, opened in {:.1f} ms cold and "
         "{:.1f} ms cached.\n\n",
         report.candidate_dims, *report.candidate_build_ms, report.candidate_file_mb, report.candidate_write_ms,
         report.candidate_open_cold_ms, report.candidate_open_cached_ms);
@@ -421,7 +433,10 @@ std::string bench_table(const BenchReport& report) {
          "|---|---:|---|---:|---:|---:|---:|---:|---|\n";
   for (const auto& row : report.rows) {
     std::string name = row.method + (row.exact ? " exact" : "") + (row.jvh ? " + Jvh" : "");
-    if (row.candidates > 0) name += fmt::format(" of {} (recall {:.3f})", row.candidates, row.recall.value_or(0));
+    if (row.candidates > 0) {
+      name += fmt::format(" of {} (recall {:.3f}, graph {:.3f})", row.candidates, row.recall.value_or(0),
+                          row.graph_recall.value_or(0));
+    }
     const std::string machine = row.busy_processes == 0 ? "as it was" : fmt::format("{} busy", row.busy_processes);
     out += fmt::format("| {} | {} | {} | {:.3f} | {:.3f} | {} | {} | {} | {} |\n", name, row.threads, machine, row.median_ms,
                        row.rank_median_ms, row.rank_speedup ? fmt::format("{:.2f}x", *row.rank_speedup) : "-",
@@ -448,7 +463,8 @@ std::string bench_json(const BenchReport& report) {
                     {"baseline_median_ms", row.baseline_median_ms ? nlohmann::json(*row.baseline_median_ms)
                                                                   : nlohmann::json(nullptr)},
                     {"candidates", row.candidates},
-                    {"recall", row.recall ? nlohmann::json(*row.recall) : nlohmann::json(nullptr)}});
+                    {"recall", row.recall ? nlohmann::json(*row.recall) : nlohmann::json(nullptr)},
+                    {"graph_recall", row.graph_recall ? nlohmann::json(*row.graph_recall) : nlohmann::json(nullptr)}});
   }
   // With --startup: the index's own loads, then the query file's open rows.
   if (report.load_rows_ms && report.load_file_ms) {

@@ -58,6 +58,9 @@ struct BenchRow {
   // With the candidate stage: the mean, over the queries, of the fraction of the
   // exhaustive ranking's top 10 that the staged ranking's top 10 holds.
   std::optional<double> recall;
+  // ... and of the candidates the graph found, the fraction that are among the same
+  // number nearest in the embedding found exhaustively (the graph's own recall).
+  std::optional<double> graph_recall;
 };
 
 struct BenchReport {

@@ -57,7 +57,7 @@ Status CandidateSettings::validate() const {
   return ok();
 }
 
-int default_candidate_count(int behaviors) { return std::max(2048, behaviors / 50); }
+int default_candidate_count(int behaviors) { return std::max(2048, behaviors / 25); }
 
 Expected<std::shared_ptr<const CandidateIndex>> CandidateIndex::build(const ModelSet& set,
                                                                       const CandidateSettings& settings,
@@ -129,6 +129,20 @@ std::vector<int> CandidateIndex::nearest(std::span<const RetrievalModel> queries
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+std::vector<int> CandidateIndex::nearest_exhaustive(const ModelSet& set, const RetrievalModel& query,
+                                                   int count) const {
+  const Eigen::VectorXf point = embed(query);
+  std::vector<std::pair<float, int>> all;
+  all.reserve(static_cast<std::size_t>(set.size()));
+  for (int b = 0; b < set.size(); ++b) all.emplace_back((embed(set, b) - point).squaredNorm(), b);
+  const auto keep = static_cast<std::size_t>(std::clamp(count, 0, set.size()));
+  std::partial_sort(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(keep), all.end());
+  std::vector<int> out;
+  for (std::size_t i = 0; i < keep; ++i) out.push_back(all[i].second);
+  std::sort(out.begin(), out.end());
   return out;
 }
 

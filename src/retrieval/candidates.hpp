@@ -42,8 +42,9 @@ struct CandidateSettings {
   Status validate() const;  // usage error naming the first bad field
 };
 
-// How many candidates a set of `behaviors` keeps (bench measures the recall of the
-// exhaustive top 10).
+// How many candidates a set of `behaviors` keeps: 4%, at least 2,048. At 100,000
+// behaviours, bench (two seeds, 20 takes each) recalls 0.95 and 0.995 of the
+// exhaustive top 10 with 4,096, 0.91 and 0.92 with 2,048 (docs/benchmarks.md).
 int default_candidate_count(int behaviors);
 
 class CandidateIndex {
@@ -75,6 +76,10 @@ class CandidateIndex {
   std::vector<int> nearest(const RetrievalModel& query, int count) const;
   // The same for several query models (a take on each skeleton group): the union.
   std::vector<int> nearest(std::span<const RetrievalModel> queries, int count) const;
+
+  // The same found exhaustively in `set` (the one the index was built from), not
+  // through the graph: what the graph approximates (bench measures how well).
+  std::vector<int> nearest_exhaustive(const ModelSet& set, const RetrievalModel& query, int count) const;
 
   // The reduced embedding of behaviour b of `set` or of a query's features (for tests).
   Eigen::VectorXf embed(const ModelSet& set, int b) const;

@@ -126,6 +126,10 @@ TEST_F(BenchRunTest, CandidateRowsCarryTheirCountAndRecall) {
       continue;
     }
     ASSERT_TRUE(row["recall"].is_number()) << row.dump();
+    ASSERT_TRUE(row["graph_recall"].is_number()) << row.dump();
+    EXPECT_GE(row["graph_recall"].get<double>(), 0.0);
+    EXPECT_LE(row["graph_recall"].get<double>(), 1.0);
+    if (candidates == 100000) EXPECT_DOUBLE_EQ(row["graph_recall"].get<double>(), 1.0);
     recall[{row["method"].get<std::string>(), row["jvh"].get<bool>(), candidates}] = row["recall"].get<double>();
   }
   ASSERT_EQ(recall.size(), 8u);  // two methods, with and without Jvh, two counts
