@@ -175,10 +175,12 @@ QuerySettings query_settings(const py::kwargs& kwargs) {
       s.retrieval.seed = value.cast<std::uint64_t>();
     } else if (name == "one_skeleton") {
       s.one_skeleton = value.cast<bool>();
+    } else if (name == "candidates") {
+      s.candidates = value.cast<int>();
     } else {
       throw py::type_error("unexpected keyword argument '" + name +
                            "' (query settings: method, top, threads, jvh, limbs, exact, samples, dims, "
-                           "seed, one_skeleton)");
+                           "seed, one_skeleton, candidates)");
     }
   }
   check(s.validate());

@@ -85,6 +85,15 @@ Expected<QuerySettings> query_settings_from_json(const nlohmann::json& body) {
     if (!fits) return make_error(ErrorKind::usage, "top must be between 1 and {}, got {}", kMaxTop, it->dump());
     settings.top = static_cast<int>(it->get<std::int64_t>());
   }
+  if (const auto it = body.find("candidates"); it != body.end()) {
+    if (!it->is_number_integer()) return bad_type("candidates", "a whole number", *it);
+    const bool fits = it->is_number_unsigned() ? it->get<std::uint64_t>() <= 100000000u
+                                               : it->get<std::int64_t>() >= -1 && it->get<std::int64_t>() <= 100000000;
+    if (!fits) {
+      return make_error(ErrorKind::usage, "candidates must be -1 (auto), 0 (off) or a count, got {}", it->dump());
+    }
+    settings.candidates = static_cast<int>(it->get<std::int64_t>());
+  }
   if (auto valid = settings.validate(); !valid) return valid.take_error();
   return settings;
 }

@@ -58,8 +58,8 @@ struct QuerySettings {
 // The methods `index` can answer (each metric's check), in metric_names() order.
 std::vector<std::string> answerable_methods(const LoadedIndex& index);
 
-// Settings from a JSON object's "method", "jvh", "limbs", "top" and "one_skeleton"
-// (each optional, defaults as above), validated. Usage error naming a field of the
+// Settings from a JSON object's "method", "jvh", "limbs", "top", "one_skeleton" and
+// "candidates" (each optional, defaults as above), validated. Usage error naming a field of the
 // wrong type.
 Expected<QuerySettings> query_settings_from_json(const nlohmann::json& body);
 // Those five fields of `settings`: what the web page starts with.

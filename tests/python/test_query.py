@@ -17,6 +17,7 @@ def test_behaviors_equal_the_cli(db, index):
     ({"method": "dspm-pca", "top": 3, "limbs": ["left_arm", "right_arm"]},
      ["--method", "dspm-pca", "--top", "3", "--limbs", "left_arm,right_arm"]),
     ({"one_skeleton": True, "jvh": False, "threads": 1}, ["--one-skeleton", "--no-jvh", "-j", "1"]),
+    ({"candidates": 0, "top": 4}, ["--candidates", "0", "--top", "4"]),
 ])
 def test_a_take_file_ranks_as_the_cli(db, index, settings, flags):
     hits = index.query_take(str(SAMPLE_TAKE), **settings)
@@ -112,6 +113,9 @@ def test_bad_settings_raise_the_clis_usage_error(db, index):
                                             expect=2)
     with pytest.raises(TypeError):
         index.query_take(str(SAMPLE_TAKE), colour="red")
+    with pytest.raises(ps.UsageError) as raised:
+        index.query_take(str(SAMPLE_TAKE), candidates=-2)
+    assert "candidates" in str(raised.value)
 
 
 def test_other_subspace_settings_reload_and_still_match(db, index):

@@ -41,16 +41,19 @@ TEST(Body, WrongTypesNameTheField) {
 
   for (const auto& [field, value] : std::vector<std::pair<std::string, json>>{
            {"top", 1e300}, {"top", 2.5}, {"top", "5"}, {"top", -3}, {"top", 18446744073709551615ull},
-           {"jvh", 1}, {"one_skeleton", "yes"}, {"method", 5}, {"limbs", json::array()}}) {
+           {"jvh", 1}, {"one_skeleton", "yes"}, {"method", 5}, {"limbs", json::array()},
+           {"candidates", "all"}, {"candidates", -2}, {"candidates", 2.5}, {"candidates", 18446744073709551615ull}}) {
     auto settings = query_settings_from_json(json{{field, value}});
     ASSERT_FALSE(settings) << field << " " << value.dump();
     EXPECT_EQ(settings.error().kind, ErrorKind::usage);
     EXPECT_NE(settings.error().describe().find(field), std::string::npos) << settings.error().describe();
   }
-  auto fine = query_settings_from_json(json{{"top", 5}, {"jvh", false}, {"method", "dtw"}});
+  auto fine = query_settings_from_json(json{{"top", 5}, {"jvh", false}, {"method", "dtw"}, {"candidates", 0}});
   ASSERT_TRUE(fine) << fine.error().describe();
   EXPECT_EQ(fine->top, 5);
   EXPECT_FALSE(fine->jvh);
+  EXPECT_EQ(fine->candidates, 0);
+  EXPECT_EQ(query_settings_from_json(json::object())->candidates, -1);  // automatic by default
 
   auto frames = body_frames(json{{"frames", json::array({json{{"angles", "no"}}})}});
   ASSERT_FALSE(frames);
