@@ -1,6 +1,7 @@
 // `puppetsearch query`: rank the index's behaviours against a puppet take or an
 // example clip.
 #include <climits>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -180,8 +181,11 @@ Run add_query_command(CLI::App& app) {
       const std::string frames = fmt::format("{}-{}", b.start_frame, b.end_frame);
       const auto quality = explained[h].find("quality");
       const std::string match = quality != explained[h].end() ? fmt::format("{}%", quality->get<int>()) : "-";
+      // A score that rounds to zero prints as 0.0000, not -0.0000 (a perfect match's
+      // -distance, or Sim^2 - 1 a rounding below 0).
+      const double score = std::abs(hit.match.score) < 5e-5 ? 0.0 : hit.match.score;
       std::printf("%4d  %6lld  %9.4f  %5s  %-24s %13s %8.2f %8.2f  %s\n", hit.rank,
-                  static_cast<long long>(b.id), hit.match.score, match.c_str(),
+                  static_cast<long long>(b.id), score, match.c_str(),
                   std::filesystem::path(b.clip).filename().string().c_str(), frames.c_str(),
                   b.start_frame / b.fps, b.end_frame / b.fps, b.description.c_str());
     }

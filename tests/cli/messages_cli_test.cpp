@@ -30,6 +30,23 @@ TEST_F(CliWithIndex, RangeMessagesSayWhatIsWrong) {
 
 // A missing AMC is "no such file" (naming it), not a missing skeleton: beside its
 // ASF, alone in a folder, or with --asf, for info, convert and query --example.
+// A behaviour queried with its own span is first under both measures of the default
+// fusion, distance 0: the table prints its score as 0.0000, never -0.0000.
+TEST_F(CliWithIndex, APerfectMatchPrintsAScoreOfZero) {
+  const std::string db = index_14_06();
+  const CliRun json = run("query --db " + db + " --example " + cmu_path("asf-amc/14/14_06.amc") + " --json --top 1");
+  ASSERT_EQ(json.status, 0) << json.err;
+  const auto first = nlohmann::json::parse(json.out).at(0);
+  const std::string span = std::to_string(first["start_frame"].get<int>()) + ":" + std::to_string(first["end_frame"].get<int>());
+  for (const char* method : {"fuse-dtw-msm", "fuse-dspm-msm"}) {
+    const CliRun table = run("query --db " + db + " --example " + cmu_path("asf-amc/14/14_06.amc") + " --range " + span +
+                             " --top 1 --method " + method);
+    ASSERT_EQ(table.status, 0) << table.err;
+    EXPECT_NE(table.out.find(" 0.0000 "), std::string::npos) << method << "\n" << table.out;
+    EXPECT_EQ(table.out.find("-0.0000"), std::string::npos) << method << "\n" << table.out;
+  }
+}
+
 TEST_F(CliWithIndex, AMissingMotionFileIsNamedAsMissing) {
   const std::string beside_asf = cmu_path("asf-amc/14/14_99.amc");
   const std::string alone = (dir_ / "missing.amc").string();
