@@ -59,8 +59,8 @@ struct LoadedIndex {
 };
 // use_query_file false: from the index's rows, neither reading nor writing the query
 // file (bench compares the two).
-// Sets this large get a candidate stage: below, DTW over every behaviour takes at
-// most some 150 ms on one thread (bench: 36 ms at 3,065).
+// Sets this large get a candidate stage: below, DTW over every behaviour stays under
+// some 130 ms on one thread (bench measured 33 ms at 3,065; linear in the set).
 constexpr int kCandidateStageFrom = 12000;
 
 struct LoadOptions {

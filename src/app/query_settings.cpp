@@ -19,7 +19,7 @@ Status QuerySettings::validate() const {
   if (top < 1 || top > kMaxTop) {
     return make_error(ErrorKind::usage, "top must be between 1 and {}, got {}", kMaxTop, top);
   }
-  if (candidates < -1 || candidates > 100000000) {
+  if (candidates < -1 || candidates > kMaxCandidates) {
     return make_error(ErrorKind::usage, "candidates must be -1 (auto), 0 (off) or a count, got {}", candidates);
   }
   if (threads < 1 || threads > 256) {
@@ -87,8 +87,9 @@ Expected<QuerySettings> query_settings_from_json(const nlohmann::json& body) {
   }
   if (const auto it = body.find("candidates"); it != body.end()) {
     if (!it->is_number_integer()) return bad_type("candidates", "a whole number", *it);
-    const bool fits = it->is_number_unsigned() ? it->get<std::uint64_t>() <= 100000000u
-                                               : it->get<std::int64_t>() >= -1 && it->get<std::int64_t>() <= 100000000;
+    const bool fits = it->is_number_unsigned()
+                          ? it->get<std::uint64_t>() <= static_cast<std::uint64_t>(kMaxCandidates)
+                          : it->get<std::int64_t>() >= -1 && it->get<std::int64_t>() <= kMaxCandidates;
     if (!fits) {
       return make_error(ErrorKind::usage, "candidates must be -1 (auto), 0 (off) or a count, got {}", it->dump());
     }

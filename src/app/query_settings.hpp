@@ -24,6 +24,8 @@ constexpr double kMinQuerySeconds = 0.25;
 constexpr double kMaxQuerySeconds = 120.0;
 // The most matches one query returns.
 constexpr int kMaxTop = 100000;
+// The most candidates a query may ask the candidate stage for.
+constexpr int kMaxCandidates = 100000000;
 
 // The defaults are the protocol's choice (docs/benchmarks.md: chosen on some seeds of
 // one simulated puppeteer, held out on other seeds of the other, both ways): DTW fused

@@ -12,6 +12,10 @@
 #include "features/feature_joints.hpp"
 #include "io/read_options.hpp"
 
+namespace ps {
+struct LoadOptions;  // app/query.hpp
+}  // namespace ps
+
 namespace ps::cli {
 
 using Run = std::function<int()>;
@@ -42,6 +46,11 @@ Expected<std::pair<int, int>> parse_frame_range(const std::string& text, int fra
 // would replace the data being read.
 Status refuse_overwriting_input(const std::filesystem::path& output,
                                 const std::filesystem::path& input);
+
+// `--candidates N` of query and eval (QuerySettings::candidates), and the load options
+// that go with it: N > 0 asks for a candidate stage on an index of any size.
+void add_candidates_option(CLI::App& command, int& candidates);
+ps::LoadOptions load_options_for(int candidates);
 
 // Adds a check to every floating-point option of the app and its subcommands that
 // the value is finite: CLI11's range checks pass "nan" (each comparison is false).

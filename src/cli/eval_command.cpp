@@ -94,12 +94,7 @@ Run add_eval_command(CLI::App& app) {
   command->add_option("--dtw-band", args->settings.retrieval.dtw_band,
                       "DTW's Sakoe-Chiba band, a fraction of the longer sequence (1 = none)")
       ->capture_default_str()->check(CLI::PositiveNumber);
-  command->add_option("--candidates", args->settings.candidates,
-                      fmt::format("the candidate stage: rank DTW only among the N behaviours nearest the query's pose "
-                                  "sequence (-1: automatic, on for DTW and fuse-dtw-msm in indexes of {} behaviours or "
-                                  "more, keeping 4% and at least 2048; 0: off; N: any index and method)",
-                                  kCandidateStageFrom))
-      ->capture_default_str()->check(CLI::Range(-1, 100000000));
+  add_candidates_option(*command, args->settings.candidates);
   command->add_option("--fusion-weight", args->settings.retrieval.fusion_move_weight,
                       "the movement measure's (MSM's) weight against the pose measure's in fuse-dtw-msm and "
                       "fuse-dspm-msm, in (0, 100]")
@@ -120,9 +115,7 @@ Run add_eval_command(CLI::App& app) {
     settings.read = args->input.read_options();
     auto index = Index::open(args->db, false);
     if (!index) return report(index.error());
-    LoadOptions load;
-    if (settings.candidates > 0) load.candidates_from = 1;  // asked for on an index of any size
-    auto loaded = load_index(*index, settings.retrieval, load);
+    auto loaded = load_index(*index, settings.retrieval, load_options_for(settings.candidates));
     if (!loaded) return report(loaded.error());
     auto configs = parse_methods(args->methods, !args->no_auto_limbs, settings.retrieval, *loaded->set);
     if (!configs) return report(configs.error());

@@ -7,6 +7,9 @@
 #include <limits>
 #include <map>
 
+#include <fmt/format.h>
+
+#include "app/query.hpp"
 #include "cli/commands.hpp"
 
 namespace ps::cli {
@@ -25,6 +28,23 @@ Expected<const JointMapping*> InputOptions::load_mapping(JointMapping& storage) 
   if (!read) return read.take_error();
   storage = std::move(*read);
   return static_cast<const JointMapping*>(&storage);
+}
+
+void add_candidates_option(CLI::App& command, int& candidates) {
+  command
+      .add_option("--candidates", candidates,
+                  fmt::format("the candidate stage: rank DTW only among the N behaviours nearest the query's pose "
+                              "sequence (-1: automatic, on for DTW and fuse-dtw-msm in indexes of {} behaviours or "
+                              "more, keeping 4% and at least 2048; 0: off; N: any index and method)",
+                              kCandidateStageFrom))
+      ->capture_default_str()
+      ->check(CLI::Range(-1, kMaxCandidates));
+}
+
+LoadOptions load_options_for(int candidates) {
+  LoadOptions load;
+  if (candidates > 0) load.candidates_from = 1;  // asked for on an index of any size
+  return load;
 }
 
 void add_input_options(CLI::App& command, InputOptions& options) {

@@ -76,12 +76,7 @@ Run add_query_command(CLI::App& app) {
                       fmt::format("seed of DSPM's K-frame draws (default {:#x}, fixed so that the same "
                                   "query gives the same ranking)",
                                   s.retrieval.seed));
-  command->add_option("--candidates", s.candidates,
-                      fmt::format("the candidate stage: rank DTW only among the N behaviours nearest the query's pose "
-                                  "sequence (-1: automatic, on for DTW and fuse-dtw-msm in indexes of {} behaviours or "
-                                  "more, keeping 4% and at least 2048; 0: off; N: any index and method)",
-                                  kCandidateStageFrom))
-      ->capture_default_str()->check(CLI::Range(-1, 100000000));
+  add_candidates_option(*command, s.candidates);
   command->add_option("--fusion-weight", s.retrieval.fusion_move_weight,
                       "fuse-dtw-msm, fuse-dspm-msm: the movement measure's (MSM's) weight against the pose "
                       "measure's, in (0, 100]")
@@ -125,9 +120,7 @@ Run add_query_command(CLI::App& app) {
     const JointMapping* mapping_ptr = *mapped;
     auto index = Index::open(args->db, false);
     if (!index) return report(index.error());
-    LoadOptions load;
-    if (args->settings.candidates > 0) load.candidates_from = 1;  // asked for on an index of any size
-    auto loaded = load_index(*index, args->settings.retrieval, load);
+    auto loaded = load_index(*index, args->settings.retrieval, load_options_for(args->settings.candidates));
     if (!loaded) return report(loaded.error());
 
     Expected<std::vector<QueryHit>> hits = make_error(ErrorKind::internal, "no query ran");

@@ -10,6 +10,8 @@
 #include <chrono>
 #include <cmath>
 #include <iterator>
+#include <numeric>
+#include <optional>
 
 #include <fmt/format.h>
 #include <Eigen/Core>
@@ -276,23 +278,26 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
     // With `candidates` > 0, each query ranks only what the candidate stage keeps (its
     // search timed as part of the ranking), and its top 10 is checked against the
     // exhaustive one's.
+    // Each query's exhaustive top 10, ranked once for every candidate count (untimed).
+    std::vector<std::optional<std::vector<int>>> exhaustive_tops(static_cast<std::size_t>(settings.queries));
     auto time_rows = [&](int busy_processes, int candidates) -> Status {
       const std::size_t counts = settings.threads.size();
       std::vector<std::vector<double>> times(counts), rank_times(counts);
       std::vector<double> recalls, graph_recalls;
       for (int q = 0; q < settings.queries; ++q) {
-        std::vector<int> exhaustive;
         if (candidates > 0) {
           auto features = take_features(index, takes[static_cast<std::size_t>(q) % takes.size()]);
           if (!features) return features.take_error();
-          RankOptions options;
-          options.jvh = config.jvh;
-          auto top = rank(make_model(std::move(*features)), *set, **metric, options);
-          if (!top) return top.take_error();
-          for (const Match& m : *top) exhaustive.push_back(m.index);
-          auto again = take_features(index, takes[static_cast<std::size_t>(q) % takes.size()]);
-          if (!again) return again.take_error();
-          const RetrievalModel model = make_model(std::move(*again));
+          const RetrievalModel model = make_model(std::move(*features));
+          auto& exhaustive = exhaustive_tops[static_cast<std::size_t>(q)];
+          if (!exhaustive) {
+            RankOptions options;
+            options.jvh = config.jvh;
+            auto top = rank(model, *set, **metric, options);
+            if (!top) return top.take_error();
+            exhaustive.emplace();
+            for (const Match& m : *top) exhaustive->push_back(m.index);
+          }
           const std::vector<int> found = stage->nearest(model, candidates);
           const std::vector<int> truth = stage->nearest_exhaustive(*set, model, candidates);
           std::vector<int> both;
@@ -325,6 +330,7 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
           times[c].push_back(ms->total_ms);
           rank_times[c].push_back(ms->rank_ms);
           if (candidates > 0 && i == 0) {
+            const std::vector<int>& exhaustive = *exhaustive_tops[static_cast<std::size_t>(q)];
             int found = 0;
             for (const Match& m : staged_top) found += std::count(exhaustive.begin(), exhaustive.end(), m.index) > 0;
             recalls.push_back(exhaustive.empty() ? 1.0 : static_cast<double>(found) / static_cast<double>(exhaustive.size()));
@@ -347,12 +353,11 @@ Expected<BenchReport> run_bench(const LoadedIndex& index, const std::vector<std:
                      busy_processes, median(times[c]), median(rank_times[c]), candidates ? std::nullopt : baseline,
                      speedup, candidates, std::nullopt, std::nullopt};
         if (candidates > 0) {
-          double sum = 0;
-          for (const double r : recalls) sum += r;
-          row.recall = sum / static_cast<double>(recalls.size());
-          double graph_sum = 0;
-          for (const double r : graph_recalls) graph_sum += r;
-          row.graph_recall = graph_sum / static_cast<double>(graph_recalls.size());
+          const auto mean = [](const std::vector<double>& v) {
+            return std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+          };
+          row.recall = mean(recalls);
+          row.graph_recall = mean(graph_recalls);
         }
         report.rows.push_back(row);
       }

@@ -3,14 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <numeric>
 
 #include <Eigen/Eigenvalues>
 #include <hnswlib/hnswlib.h>
 
-#include "core/atomic_file.hpp"
+#include "core/file.hpp"
+#include "core/hash.hpp"
 
 namespace ps {
 
@@ -60,8 +59,7 @@ Status CandidateSettings::validate() const {
 int default_candidate_count(int behaviors) { return std::max(2048, behaviors / 25); }
 
 Expected<std::shared_ptr<const CandidateIndex>> CandidateIndex::build(const ModelSet& set,
-                                                                      const CandidateSettings& settings,
-                                                                      const std::function<void(int, int)>& progress) {
+                                                                      const CandidateSettings& settings) {
   if (auto valid = settings.validate(); !valid) return valid.take_error();
   if (set.size() < 1) return make_error(ErrorKind::usage, "a candidate index needs at least one behaviour");
   std::shared_ptr<CandidateIndex> index(new CandidateIndex());
@@ -90,7 +88,6 @@ Expected<std::shared_ptr<const CandidateIndex>> CandidateIndex::build(const Mode
   for (int b = 0; b < set.size(); ++b) {
     const Eigen::VectorXf point = index->embed(set, b);
     index->graph_->hnsw->addPoint(point.data(), static_cast<hnswlib::labeltype>(b));
-    if (progress && (b % 4096 == 4095 || b + 1 == set.size())) progress(b + 1, set.size());
   }
   return std::shared_ptr<const CandidateIndex>(std::move(index));
 }
@@ -153,28 +150,6 @@ namespace {
 constexpr char kMagic[8] = {'P', 'S', 'C', 'A', 'N', 'D', 'S', '1'};
 constexpr std::uint32_t kVersion = 1;
 
-// FNV-1a over 8-byte words (then the tail bytes): fast enough to check a graph of
-// tens of megabytes on every open.
-std::uint64_t word_hash(std::string_view bytes) {
-  std::uint64_t hash = 1469598103934665603ull;
-  std::size_t i = 0;
-  for (; i + 8 <= bytes.size(); i += 8) {
-    std::uint64_t word;
-    std::memcpy(&word, bytes.data() + i, 8);
-    hash = (hash ^ word) * 1099511628211ull;
-  }
-  for (; i < bytes.size(); ++i) hash = (hash ^ static_cast<unsigned char>(bytes[i])) * 1099511628211ull;
-  return hash;
-}
-
-Expected<std::string> read_whole(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return file_error(ErrorKind::io, path.string(), "cannot be read");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) return file_error(ErrorKind::io, path.string(), "cannot be read");
-  return bytes;
-}
-
 template <class T>
 void put(std::string& out, const T& value) {
   out.append(reinterpret_cast<const char*>(&value), sizeof(T));
@@ -218,7 +193,7 @@ Status CandidateIndex::write(const std::filesystem::path& path, std::string_view
     std::filesystem::remove(scratch);
     return file_error(ErrorKind::io, graph.string(), "cannot be written: {}", e.what());
   }
-  auto bytes = read_whole(scratch);
+  auto bytes = read_file(scratch);
   if (!bytes) {
     std::error_code ec;
     std::filesystem::remove(scratch, ec);
@@ -238,18 +213,16 @@ Status CandidateIndex::write(const std::filesystem::path& path, std::string_view
   put(header, static_cast<std::int32_t>(frames_));
   put(header, static_cast<std::int32_t>(dims()));
   put(header, static_cast<std::uint64_t>(bytes->size()));
-  put(header, word_hash(*bytes));
+  put(header, fnv1a_words(*bytes));
   header.append(reinterpret_cast<const char*>(raw_mean_.data()), static_cast<std::size_t>(raw_mean_.size()) * sizeof(float));
   header.append(reinterpret_cast<const char*>(reduce_.data()), static_cast<std::size_t>(reduce_.size()) * sizeof(float));
-  put(header, word_hash(header));
-  return write_file_atomically(path, [&](std::FILE* out) {
-    return std::fwrite(header.data(), 1, header.size(), out) == header.size();
-  });
+  put(header, fnv1a_words(header));
+  return write_file_atomic(path, header);
 }
 
 Expected<std::shared_ptr<const CandidateIndex>> CandidateIndex::open(const std::filesystem::path& path,
                                                                      std::string_view key, int size) {
-  auto header = read_whole(path);
+  auto header = read_file(path);
   if (!header) return header.take_error();
   const auto damaged = [&](std::string_view why) {
     return file_error(ErrorKind::bad_input, path.string(), "is not a usable candidate index: {}", why);
@@ -260,7 +233,7 @@ Expected<std::shared_ptr<const CandidateIndex>> CandidateIndex::open(const std::
   const std::string_view body(header->data(), header->size() - sizeof(std::uint64_t));
   std::uint64_t stored_hash = 0;
   std::memcpy(&stored_hash, header->data() + body.size(), sizeof(stored_hash));
-  if (word_hash(body) != stored_hash) return damaged("its checksum does not match (damaged or cut short)");
+  if (fnv1a_words(body) != stored_hash) return damaged("its checksum does not match (damaged or cut short)");
   Reader in{body, sizeof(kMagic)};
   std::uint32_t version = 0, key_size = 0;
   if (!in.get(version) || version != kVersion) return damaged("another version");
@@ -286,9 +259,9 @@ Expected<std::shared_ptr<const CandidateIndex>> CandidateIndex::open(const std::
     return damaged("cut short");
   }
   const std::filesystem::path graph = graph_path(path);
-  auto graph_data = read_whole(graph);
+  auto graph_data = read_file(graph);
   if (!graph_data) return graph_data.take_error();
-  if (graph_data->size() != graph_bytes || word_hash(*graph_data) != graph_hash) {
+  if (graph_data->size() != graph_bytes || fnv1a_words(*graph_data) != graph_hash) {
     return file_error(ErrorKind::bad_input, graph.string(), "does not match {} (damaged or from another build)",
                       path.filename().string());
   }

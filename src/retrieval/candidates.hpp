@@ -17,7 +17,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -49,10 +48,8 @@ int default_candidate_count(int behaviors);
 
 class CandidateIndex {
  public:
-  // `progress(done, total)` now and then while the graph grows.
-  static Expected<std::shared_ptr<const CandidateIndex>> build(
-      const ModelSet& set, const CandidateSettings& settings = {},
-      const std::function<void(int, int)>& progress = {});
+  static Expected<std::shared_ptr<const CandidateIndex>> build(const ModelSet& set,
+                                                               const CandidateSettings& settings = {});
   ~CandidateIndex();
   CandidateIndex(const CandidateIndex&) = delete;
   CandidateIndex& operator=(const CandidateIndex&) = delete;

@@ -373,9 +373,7 @@ Expected<std::vector<Match>> rank(const RetrievalModel& query, const ModelSet& s
   if (n == 0 || top == 0) return std::vector<Match>{};
 
   if (auto usable = metric.check(set); !usable) return usable.take_error();
-  const auto prepared = metric.fused() != nullptr || !members.empty()
-                            ? metric.prepare_among(query, set, weights, members, options.threads)
-                            : metric.prepare(query, set, weights);
+  const auto prepared = metric.prepare_among(query, set, weights, members, options.threads);
   const JvhQuery jvh = options.jvh ? prepare_jvh(query.velocity_histogram, weights) : JvhQuery{};
   Ranking ranking(*prepared, set, options, metric.alpha(), options.jvh ? &jvh : nullptr, begin, end, ranked, top);
   ranking.bound();
