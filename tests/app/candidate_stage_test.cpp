@@ -5,6 +5,7 @@
 // what it keeps and, keeping every behaviour, exactly as without it.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <iterator>
 
@@ -137,26 +138,36 @@ TEST_F(CandidateStageTest, ADamagedStaleOrCutShortPairIsNotUsedAndIsWrittenAnew)
     std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
   };
   const std::string header = read(file()), blob = read(graph());
-  const std::string key = "the index's key";
+  // The key load_index wrote it for, from the header (magic 8 bytes, version 4, the
+  // key's length 4, the key), so that open() reaches each check below.
+  ASSERT_GT(header.size(), 16u);
+  std::uint32_t key_size = 0;
+  std::memcpy(&key_size, header.data() + 12, sizeof(key_size));
+  ASSERT_LT(key_size, header.size() - 16);
+  const std::string key = header.substr(16, key_size);
+  ASSERT_TRUE(CandidateIndex::open(file(), key, first.set->size()));  // intact: usable
   struct Case {
     const char* what;
     std::filesystem::path path;
     std::string bytes;
+    const char* says;  // in the error
   };
   std::string flipped = blob;
   flipped[blob.size() / 2] = static_cast<char>(flipped[blob.size() / 2] ^ 0x5a);
   std::string flipped_header = header;
   flipped_header[header.size() / 2] = static_cast<char>(flipped_header[header.size() / 2] ^ 0x5a);
-  for (const Case& c : {Case{"graph damaged", graph(), flipped}, Case{"graph cut short", graph(), blob.substr(0, blob.size() / 3)},
-                        Case{"header damaged", file(), flipped_header},
-                        Case{"header cut short", file(), header.substr(0, header.size() - 9)},
-                        Case{"not an index", file(), "hello"}}) {
+  for (const Case& c : {Case{"graph damaged", graph(), flipped, ".graph: does not match"},
+                        Case{"graph cut short", graph(), blob.substr(0, blob.size() / 3), ".graph: does not match"},
+                        Case{"header damaged", file(), flipped_header, "checksum"},
+                        Case{"header cut short", file(), header.substr(0, header.size() - 9), "checksum"},
+                        Case{"not an index", file(), "hello", "not a candidate index"}}) {
     put(c.path, c.bytes);
-    // Opened directly: a located bad_input error, never a crash.
+    // Opened directly: a located bad_input error saying what is wrong, never a crash.
     auto opened = CandidateIndex::open(file(), key, first.set->size());
     ASSERT_FALSE(opened) << c.what;
     EXPECT_EQ(opened.error().kind, ErrorKind::bad_input) << c.what;
     EXPECT_NE(opened.error().describe().find("candidates"), std::string::npos) << opened.error().describe();
+    EXPECT_NE(opened.error().describe().find(c.says), std::string::npos) << c.what << ": " << opened.error().describe();
     // Loaded: built and written anew, then usable.
     const LoadedIndex again = load(1);
     ASSERT_NE(again.candidates, nullptr) << c.what;
@@ -164,9 +175,14 @@ TEST_F(CandidateStageTest, ADamagedStaleOrCutShortPairIsNotUsedAndIsWrittenAnew)
     EXPECT_EQ(read(graph()), blob) << c.what;
   }
   // Stale: another key or another size.
-  auto stale = CandidateIndex::open(file(), "another key", first.set->size());
-  ASSERT_FALSE(stale);
-  EXPECT_NE(stale.error().message.find("stale"), std::string::npos) << stale.error().message;
+  ASSERT_TRUE(CandidateIndex::open(file(), key, first.set->size()));  // rewritten whole
+  for (const auto& [other_key, size] : {std::pair{std::string("another key"), first.set->size()},
+                                        std::pair{key, first.set->size() + 1}}) {
+    auto stale = CandidateIndex::open(file(), other_key, size);
+    ASSERT_FALSE(stale);
+    EXPECT_EQ(stale.error().kind, ErrorKind::bad_input);
+    EXPECT_NE(stale.error().message.find("stale"), std::string::npos) << stale.error().message;
+  }
   // The graph gone: built anew by the load; both gone: an io error from open.
   std::filesystem::remove(graph());
   ASSERT_NE(load(1).candidates, nullptr);
